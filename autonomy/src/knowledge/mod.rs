@@ -1,0 +1,26 @@
+//! The knowledge engine: discrete Bayesian networks read from and written to BIF files, exact
+//! inference for any DAG, likelihood-message templates for recursive belief updates, and
+//! Dirichlet-distributed CPT rows learned online.
+
+mod bif;
+mod dirichlet;
+mod error;
+mod factor;
+mod inference;
+mod network;
+mod template;
+
+pub use bif::write_bif;
+pub use dirichlet::{DirichletCpt, DirichletError};
+pub use error::{BifError, BifErrorKind, QueryError, SourceSpot};
+pub use inference::{Evidence, JointPosterior};
+pub use network::{BayesNet, BayesNetBuilder, Cpt, VarId, Variable, ROW_SUM_TOLERANCE};
+pub use template::{LikelihoodTemplate, TemplateNode, TemplateState, MAX_TEMPLATE_STATES};
+
+/// The Mars knowledge network of the paper's Sec. VI-B, as shipped with the binary.
+pub const MARS_NETWORK_BIF: &str = include_str!("../../networks/mars.bif");
+
+/// Parses the embedded Mars network.
+pub fn mars_network() -> Result<BayesNet, BifError> {
+    BayesNet::from_bif_str(MARS_NETWORK_BIF, "networks/mars.bif")
+}

@@ -1,0 +1,65 @@
+//! Argument parsing and dispatch of the subcommands.
+
+mod bn;
+
+use clap::{Parser, Subcommand};
+
+/// A failed command: the error to print and the exit code.
+pub struct Failure {
+    /// 2 for bad input, 1 for a failure while running.
+    pub code: u8,
+    /// What went wrong, with context.
+    pub error: anyhow::Error,
+}
+
+/// Marks errors as caused by the user's input (exit code 2).
+pub trait InputError<T> {
+    /// Converts the error into an input failure.
+    fn input(self) -> Result<T, Failure>;
+}
+
+impl<T, E: Into<anyhow::Error>> InputError<T> for Result<T, E> {
+    fn input(self) -> Result<T, Failure> {
+        self.map_err(|e| Failure {
+            code: 2,
+            error: e.into(),
+        })
+    }
+}
+
+/// Marks errors as failures while running (exit code 1).
+pub trait RuntimeError<T> {
+    /// Converts the error into a runtime failure.
+    fn runtime(self) -> Result<T, Failure>;
+}
+
+impl<T, E: Into<anyhow::Error>> RuntimeError<T> for Result<T, E> {
+    fn runtime(self) -> Result<T, Failure> {
+        self.map_err(|e| Failure {
+            code: 1,
+            error: e.into(),
+        })
+    }
+}
+
+/// Continuum: multi-modal active perception for science rovers.
+#[derive(Debug, Parser)]
+#[command(name = "continuum", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Bayesian-network knowledge: validate networks and query posteriors.
+    #[command(subcommand)]
+    Bn(bn::BnCommand),
+}
+
+/// Runs the parsed command.
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Bn(cmd) => bn::run(cmd),
+    }
+}
