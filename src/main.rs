@@ -4,6 +4,7 @@
 //! valid request fails while running.
 
 mod cli;
+mod report;
 
 use std::process::ExitCode;
 

@@ -4,4 +4,8 @@
 //! the occupancy checks, the mission executive and the paper's simulation studies. It never
 //! prints; it returns values and errors and logs through `tracing`.
 
+pub mod belief;
 pub mod knowledge;
+pub mod mars;
+pub mod plan;
+pub mod stats;

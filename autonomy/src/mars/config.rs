@@ -1,0 +1,111 @@
+//! Settings of the Mars exploration study (paper Sec. VI-C), with the paper's values as defaults.
+//! Read from TOML; unknown keys are errors.
+
+use serde::{Deserialize, Serialize};
+
+use crate::belief::KernelConfig;
+use crate::plan::MctsConfig;
+
+/// The world, the sensors, the belief kernel and the planners of the Mars study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MarsConfig {
+    /// Location cells along each side of the square map (32).
+    pub grid_cells: usize,
+    /// Side of a homogeneous region, in location cells (8: a 32x32 map has 16 regions).
+    pub region_cells: usize,
+    /// Rock cells along each side of a location cell (20: a 640x640 rock grid).
+    pub rock_cells_per_cell: usize,
+    /// Probability that a rock cell holds a rock (0.015).
+    pub rock_density: f64,
+    /// Camera footprint across the heading, in rock cells (50).
+    pub camera_width_rock_cells: usize,
+    /// Camera footprint along the heading, in rock cells (40).
+    pub camera_depth_rock_cells: usize,
+    /// Distance from the robot's centre to the near edge of the footprint, in rock cells (10:
+    /// the footprint starts at the front edge of the robot's cell).
+    pub camera_near_rock_cells: f64,
+    /// Cost of a camera action (1).
+    pub camera_cost: u32,
+    /// Cost of a UV action (8).
+    pub uv_cost: u32,
+    /// The spatial kernel of the belief.
+    pub kernel: KernelConfig,
+    /// Observations sampled per action by the Greedy planner (20).
+    pub greedy_samples: usize,
+    /// The MCTS planner.
+    pub mcts: MctsConfig,
+}
+
+impl Default for MarsConfig {
+    fn default() -> Self {
+        Self {
+            grid_cells: 32,
+            region_cells: 8,
+            rock_cells_per_cell: 20,
+            rock_density: 0.015,
+            camera_width_rock_cells: 50,
+            camera_depth_rock_cells: 40,
+            camera_near_rock_cells: 10.0,
+            camera_cost: 1,
+            uv_cost: 8,
+            kernel: KernelConfig::default(),
+            greedy_samples: 20,
+            mcts: MctsConfig::default(),
+        }
+    }
+}
+
+/// A setting that cannot work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("Mars study setting `{key}`: {reason}")]
+pub struct ConfigError {
+    /// The offending key.
+    pub key: &'static str,
+    /// Why it is rejected.
+    pub reason: String,
+}
+
+impl MarsConfig {
+    /// Checks that every setting is usable.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |key, reason: &str| {
+            Err(ConfigError {
+                key,
+                reason: reason.to_string(),
+            })
+        };
+        if self.grid_cells == 0 || self.grid_cells > 4096 {
+            return bad("grid_cells", "must be between 1 and 4096");
+        }
+        if self.region_cells == 0 || self.region_cells > self.grid_cells {
+            return bad("region_cells", "must be between 1 and grid_cells");
+        }
+        if self.rock_cells_per_cell == 0 || self.rock_cells_per_cell > 64 {
+            return bad("rock_cells_per_cell", "must be between 1 and 64");
+        }
+        if !(0.0..=1.0).contains(&self.rock_density) {
+            return bad("rock_density", "must be a probability in [0, 1]");
+        }
+        if self.camera_width_rock_cells == 0 || self.camera_depth_rock_cells == 0 {
+            return bad("camera_width_rock_cells", "the footprint must not be empty");
+        }
+        if !(self.camera_near_rock_cells.is_finite() && self.camera_near_rock_cells >= 0.0) {
+            return bad("camera_near_rock_cells", "must be finite and non-negative");
+        }
+        if self.camera_cost == 0 || self.uv_cost == 0 {
+            return bad("camera_cost", "sensor costs must be positive");
+        }
+        if !(self.mcts.exploration.is_finite() && self.mcts.exploration >= 0.0) {
+            return bad("mcts.exploration", "must be finite and non-negative");
+        }
+        if self.mcts.iterations == 0 && self.mcts.time_limit_s.is_none() {
+            return bad("mcts.iterations", "must be positive unless a time limit is given");
+        }
+        crate::belief::SpatialKernel::new(self.kernel).map_err(|e| ConfigError {
+            key: "kernel",
+            reason: e.to_string(),
+        })?;
+        Ok(())
+    }
+}

@@ -1,0 +1,21 @@
+//! The Mars exploration simulation study (paper Sec. VI-A to VI-C): an abstract world of
+//! location types, rocks and UV material; the robot's belief map; the four planners; and the
+//! experiment that compares them on the same maps and start poses.
+
+mod belief;
+mod config;
+mod domain;
+mod fixed;
+mod geometry;
+mod mission;
+mod model;
+mod world;
+
+pub use belief::MarsBelief;
+pub use config::{ConfigError, MarsConfig};
+pub use domain::{MarsDomain, MarsSetting, MarsSim};
+pub use fixed::FixedPlanner;
+pub use geometry::{Footprints, GridPose, MarsAction, Motion, Sensor};
+pub use mission::{run_mission, MarsPolicy, MissionOutcome, PolicyKind};
+pub use model::{MarsModel, MarsModelError, LOCATION_TYPES};
+pub use world::{MarsObservation, MarsWorld, Rock, RockSighting};

@@ -1,0 +1,52 @@
+//! Planning of sensing actions under a budget (paper Sec. V): the interface a study offers its
+//! planners ([`InfoDomain`]), the [`Planner`] trait, and the generic planners Random, Greedy
+//! (Eq. 9-11) and MCTS (Alg. 2). Study-specific planners (the Mars study's fixed cycle, the MVP
+//! lawnmower) live with their study.
+//!
+//! Planners only ever see the robot's belief through the domain's simulator: observations in
+//! planning are sampled from the belief, never from ground truth.
+
+mod greedy;
+mod mcts;
+mod random;
+
+pub use greedy::GreedyPlanner;
+pub use mcts::{MctsConfig, MctsPlanner, MctsStats};
+pub use random::RandomPlanner;
+
+use rand_chacha::ChaCha8Rng;
+
+/// The random number generator of every planner and simulator: seeded, portable, reproducible.
+pub type PlanRng = ChaCha8Rng;
+
+/// What a study offers its planners: the current state of the mission (belief, pose, remaining
+/// budget) and a simulator that plays sensing actions on a copy of the belief.
+pub trait InfoDomain {
+    /// A sensing action (a motion and a sensor).
+    type Action: Copy + PartialEq + std::fmt::Debug;
+    /// Scratch state of one simulated sequence; reused across simulations.
+    type Sim;
+
+    /// A fresh simulator scratch.
+    fn new_sim(&self) -> Self::Sim;
+    /// Resets a simulator to the current mission state, with nothing simulated yet.
+    fn reset(&self, sim: &mut Self::Sim);
+    /// The actions feasible from the simulator's current state: affordable with its remaining
+    /// budget and allowed by the world (map edges, obstacles, goal reachability).
+    fn feasible(&self, sim: &Self::Sim, out: &mut Vec<Self::Action>);
+    /// Plays one action: moves, samples an observation from the simulated belief, updates the
+    /// simulated belief and pays the cost. The action must be feasible.
+    fn step(&self, sim: &mut Self::Sim, action: Self::Action, rng: &mut PlanRng);
+    /// Information gained in the simulation since the last reset, in nats.
+    fn gain(&self, sim: &mut Self::Sim) -> f64;
+    /// The cost of an action in budget units.
+    fn cost(&self, action: Self::Action) -> f64;
+    /// The joint entropy of the latent variables in the current mission state, in nats.
+    fn entropy(&self) -> f64;
+}
+
+/// A policy that picks the next sensing action.
+pub trait Planner<D: InfoDomain> {
+    /// Chooses the next action, or `None` when no action is feasible (the budget is spent).
+    fn plan(&mut self, domain: &D) -> Option<D::Action>;
+}
