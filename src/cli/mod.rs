@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch of the subcommands.
 
 mod bn;
+mod experiment;
 
 use clap::{Parser, Subcommand};
 
@@ -55,11 +56,15 @@ enum Command {
     /// Bayesian-network knowledge: validate networks and query posteriors.
     #[command(subcommand)]
     Bn(bn::BnCommand),
+    /// The paper's studies: run them and write tables, CSV and plots.
+    #[command(subcommand)]
+    Experiment(experiment::ExperimentCommand),
 }
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Bn(cmd) => bn::run(cmd),
+        Command::Experiment(cmd) => experiment::run(cmd),
     }
 }

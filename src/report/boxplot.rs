@@ -11,9 +11,12 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use anyhow::{anyhow, Context};
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::register_font;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Size of the PNG, in pixels.
 const SIZE_PX: (u32, u32) = (1000, 600);
@@ -127,7 +130,7 @@ impl TukeyBox {
                 .filter(|v| (low_fence..=high_fence).contains(v))
         };
         let whisker_low = inside().next().unwrap_or(q1).min(q1);
-        let whisker_high = inside().last().unwrap_or(q3).max(q3);
+        let whisker_high = inside().next_back().unwrap_or(q3).max(q3);
         let outliers = sorted
             .iter()
             .copied()
@@ -231,6 +234,30 @@ impl Layout {
     }
 }
 
+/// The x axis: continuous, so boxes sit between group centres, with one tick per group centre
+/// (0, 1, 2, ...). plotters' key-point combinators drop the f64 label formatting the mesh needs.
+struct GroupAxis {
+    inner: RangedCoordf64,
+    n_groups: usize,
+}
+
+impl Ranged for GroupAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, _hint: Hint) -> Vec<f64> {
+        (0..self.n_groups).map(|g| g as f64).collect()
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
 /// Colour of series `slot`.
 fn colour(slot: usize) -> RGBColor {
     PALETTE[slot % PALETTE.len()]
@@ -250,9 +277,11 @@ where
 {
     ensure_font()?;
     root.fill(&WHITE)?;
-    let titled = root.titled(title, (FONT, 26))?;
+    // The margin keeps the title clear of the image's top edge.
+    let titled = root.margin(12, 0, 0, 0).titled(title, (FONT, 26))?;
 
-    let legend_font = (FONT, 18).into_font();
+    let legend_font =
+        TextStyle::from((FONT, 18).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     let mut widest_name = 0;
     for name in &layout.series {
         widest_name = widest_name.max(titled.estimate_text_size(name, &legend_font)?.0);
@@ -263,14 +292,16 @@ where
     let (plot_area, legend_area) = titled.split_horizontally(width - legend_width);
 
     let n_groups = layout.groups.len();
-    let group_ticks: Vec<f64> = (0..n_groups).map(|g| g as f64).collect();
     let (y_low, y_high) = layout.y_range;
     let mut chart = ChartBuilder::on(&plot_area)
         .margin(10)
         .x_label_area_size(60)
         .y_label_area_size(80)
         .build_cartesian_2d(
-            (-0.5..n_groups as f64 - 0.5).with_key_points(group_ticks),
+            GroupAxis {
+                inner: (-0.5..n_groups as f64 - 0.5).into(),
+                n_groups,
+            },
             y_low..y_high,
         )?;
     let group_label = |x: &f64| {
@@ -288,6 +319,7 @@ where
     chart
         .configure_mesh()
         .disable_x_mesh()
+        .light_line_style(TRANSPARENT)
         .x_desc(x_label)
         .y_desc(y_label)
         .x_label_formatter(&group_label)
@@ -342,7 +374,11 @@ where
             [(8, top), (30, top + 18)],
             colour(slot).stroke_width(2),
         ))?;
-        legend_area.draw(&Text::new(name.as_str(), (38, top), legend_font.clone()))?;
+        legend_area.draw(&Text::new(
+            name.as_str(),
+            (38, top + 9),
+            legend_font.clone(),
+        ))?;
     }
     Ok(())
 }
@@ -495,7 +531,8 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(png_size(&bytes), SIZE_PX);
 
-        // A blank white image of the same size compresses to a small fraction of a plot.
+        // A blank white image of the same size is about 10 kB, the sample plot about 39 kB; the
+        // pixel-level check of what is drawn is `each_series_is_drawn_in_its_own_colour`.
         let blank_path = dir.join("blank.png");
         {
             let root = BitMapBackend::new(&blank_path, SIZE_PX).into_drawing_area();
@@ -504,7 +541,7 @@ mod tests {
         }
         let blank = std::fs::metadata(&blank_path).unwrap().len();
         assert!(
-            bytes.len() as u64 > 4 * blank,
+            bytes.len() as u64 > 2 * blank,
             "plot {} bytes vs blank {} bytes",
             bytes.len(),
             blank
@@ -543,7 +580,7 @@ mod tests {
     fn all_empty_input_is_an_error_naming_the_path() {
         let dir = temp_dir("empty");
         let path = dir.join("nothing.png");
-        let groups = vec![
+        let groups = [
             BoxGroup {
                 label: "50".into(),
                 series: vec![("R".into(), vec![]), ("F".into(), vec![f64::NAN])],

@@ -5,6 +5,7 @@
 mod belief;
 mod config;
 mod domain;
+mod experiment;
 mod fixed;
 mod geometry;
 mod mission;
@@ -14,6 +15,10 @@ mod world;
 pub use belief::MarsBelief;
 pub use config::{ConfigError, MarsConfig};
 pub use domain::{MarsDomain, MarsSetting, MarsSim};
+pub use experiment::{
+    run_study, study_map, summarize, summary_markdown, BaselineComparison, BudgetSummary,
+    PolicyFigures, StudyPlan, TrialRecord,
+};
 pub use fixed::FixedPlanner;
 pub use geometry::{Footprints, GridPose, MarsAction, Motion, Sensor};
 pub use mission::{run_mission, MarsPolicy, MissionOutcome, PolicyKind};

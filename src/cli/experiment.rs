@@ -1,0 +1,255 @@
+//! `continuum experiment mars`: the paper's Mars simulation study.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{anyhow, bail, Context as _};
+use autonomy::knowledge::{mars_network, BayesNet};
+use autonomy::mars::{
+    run_study, summarize, summary_markdown, MarsConfig, MarsModel, MarsSetting, PolicyKind,
+    StudyPlan, TrialRecord,
+};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::{Failure, InputError as _, RuntimeError as _};
+use crate::report::{box_plot_png, BoxGroup};
+
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// The Mars exploration simulation study (paper Sec. VI-C, Tables I and II, Fig. 6).
+    Mars(MarsArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MarsArgs {
+    /// Number of random maps; every policy runs on every map from the same start pose.
+    #[arg(long, default_value_t = 50)]
+    maps: usize,
+    /// Sensing budgets, comma-separated.
+    #[arg(long, default_value = "50,75,100", allow_hyphen_values = true)]
+    budgets: String,
+    /// Policies, comma-separated: random, fixed, greedy, mcts.
+    #[arg(long, default_value = "random,fixed,greedy,mcts")]
+    policies: String,
+    /// MCTS iterations per decision (overrides the configuration).
+    #[arg(long)]
+    iterations: Option<usize>,
+    /// MCTS wall-clock limit per decision in seconds (overrides the configuration).
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Seed of the maps, start poses, observation noise and planners.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// A TOML file of study settings (see `MarsConfig`); unknown keys are errors.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// A BIF knowledge network to use instead of the shipped Mars network.
+    #[arg(long)]
+    network: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "out/experiment-mars")]
+    out: PathBuf,
+}
+
+pub fn run(cmd: ExperimentCommand) -> Result<(), Failure> {
+    match cmd {
+        ExperimentCommand::Mars(args) => mars(&args),
+    }
+}
+
+fn parse_budgets(text: &str) -> anyhow::Result<Vec<u32>> {
+    let budgets = text
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            let v: i64 = s
+                .parse()
+                .map_err(|_| anyhow!("--budgets: `{s}` is not a whole number"))?;
+            if v <= 0 || v > i64::from(u32::MAX) {
+                bail!("--budgets: {v} is not a positive budget");
+            }
+            Ok(v as u32)
+        })
+        .collect::<anyhow::Result<Vec<u32>>>()?;
+    if budgets.is_empty() {
+        bail!("--budgets: give at least one budget");
+    }
+    Ok(budgets)
+}
+
+fn parse_policies(text: &str) -> anyhow::Result<Vec<PolicyKind>> {
+    let mut policies = Vec::new();
+    for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let p = PolicyKind::parse(name).ok_or_else(|| {
+            anyhow!("--policies: unknown policy `{name}` (known: random, fixed, greedy, mcts)")
+        })?;
+        if !policies.contains(&p) {
+            policies.push(p);
+        }
+    }
+    if policies.is_empty() {
+        bail!("--policies: give at least one policy");
+    }
+    Ok(policies)
+}
+
+/// Reads a study configuration file; unknown keys and bad values name the file.
+pub fn load_config(path: &Path) -> anyhow::Result<MarsConfig> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading configuration {}", path.display()))?;
+    let config: MarsConfig =
+        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    config
+        .validate()
+        .with_context(|| format!("configuration {}", path.display()))?;
+    Ok(config)
+}
+
+fn mars(args: &MarsArgs) -> Result<(), Failure> {
+    let budgets = parse_budgets(&args.budgets).input()?;
+    let policies = parse_policies(&args.policies).input()?;
+    if args.maps == 0 {
+        return Err(anyhow!("--maps must be at least 1")).input();
+    }
+    let mut config = match &args.config {
+        Some(path) => load_config(path).input()?,
+        None => MarsConfig::default(),
+    };
+    if let Some(n) = args.iterations {
+        config.mcts.iterations = n;
+    }
+    if let Some(t) = args.time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(anyhow!("--time-limit must be a positive number of seconds")).input();
+        }
+        config.mcts.time_limit_s = Some(t);
+    }
+    config.validate().input()?;
+    let net = match &args.network {
+        Some(path) => BayesNet::from_bif_file(path).input()?,
+        None => mars_network().runtime()?,
+    };
+    let model = MarsModel::new(&net)
+        .with_context(|| format!("knowledge network `{}`", net.name()))
+        .input()?;
+    let iterations = config.mcts.iterations;
+    let setting = MarsSetting::new(config, model).input()?;
+    let plan = StudyPlan {
+        maps: args.maps,
+        budgets,
+        policies,
+        seed: args.seed,
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+
+    let total = (plan.maps * plan.budgets.len() * plan.policies.len()) as u64;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} trials, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .runtime()?;
+    let started = Instant::now();
+    let records = pool.install(|| run_study(&setting, &plan, &|| bar.inc(1)));
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+
+    write_trials(&args.out.join("trials.csv"), &records).runtime()?;
+    let summaries = summarize(&records, &plan);
+    let md = summary_markdown(&summaries, &plan, iterations);
+    std::fs::write(args.out.join("summary.md"), &md)
+        .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
+        .runtime()?;
+    for (file, title, y_label, pick) in [
+        (
+            "info_gain.png",
+            "Information gain",
+            "information gain (nats)",
+            (|r: &TrialRecord| r.info_gain) as fn(&TrialRecord) -> f64,
+        ),
+        (
+            "recognition.png",
+            "Recognition score",
+            "mean belief in the true class",
+            |r: &TrialRecord| r.recognition,
+        ),
+    ] {
+        let groups: Vec<BoxGroup> = plan
+            .budgets
+            .iter()
+            .map(|&b| BoxGroup {
+                label: format!("budget {b}"),
+                series: plan
+                    .policies
+                    .iter()
+                    .map(|&p| {
+                        let values = records
+                            .iter()
+                            .filter(|r| r.budget == b && r.policy == p)
+                            .map(pick)
+                            .collect();
+                        (p.name().to_string(), values)
+                    })
+                    .collect(),
+            })
+            .collect();
+        box_plot_png(&args.out.join(file), title, "sensing budget", y_label, &groups).runtime()?;
+    }
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{md}").runtime()?;
+    writeln!(
+        out,
+        "{} trials in {wall_s:.1} s; results in {}",
+        records.len(),
+        args.out.display()
+    )
+    .runtime()?;
+    Ok(())
+}
+
+fn write_trials(path: &Path, records: &[TrialRecord]) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    w.write_record([
+        "map",
+        "budget",
+        "policy",
+        "start_x",
+        "start_y",
+        "start_heading",
+        "info_gain_nats",
+        "recognition",
+        "camera_actions",
+        "uv_actions",
+        "spent",
+        "planning_time_s",
+    ])?;
+    for r in records {
+        w.write_record([
+            r.map.to_string(),
+            r.budget.to_string(),
+            r.policy.name().to_string(),
+            r.start.x.to_string(),
+            r.start.y.to_string(),
+            r.start.heading.to_string(),
+            format!("{:.6}", r.info_gain),
+            format!("{:.6}", r.recognition),
+            r.camera_actions.to_string(),
+            r.uv_actions.to_string(),
+            r.spent.to_string(),
+            format!("{:.6}", r.planning_time_s),
+        ])?;
+    }
+    w.flush().with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}

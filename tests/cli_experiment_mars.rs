@@ -1,0 +1,93 @@
+//! `continuum experiment mars`: the files it writes and its answers to bad input.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn continuum(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_continuum"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("continuum-exp-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_small_study_writes_trials_summary_and_plots() {
+    let out = temp_dir("small");
+    let (code, stdout, stderr) = continuum(&[
+        "experiment", "mars", "--maps", "3", "--budgets", "10,16", "--iterations", "10",
+        "--seed", "5", "--jobs", "2", "--out", out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + 3 * 2 * 4, "{csv}");
+    assert!(rows[0].starts_with("map,budget,policy,"));
+    // Every trial spends exactly its budget (camera cost 1 makes that always possible).
+    for row in &rows[1..] {
+        let f: Vec<&str> = row.split(',').collect();
+        assert_eq!(f[1], f[10], "{row}");
+    }
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("Table infoPval") && md.contains("Table recogPval"));
+    assert!(md.contains("| 16 |"));
+    assert!(stdout.contains("24 trials"), "{stdout}");
+    for png in ["info_gain.png", "recognition.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    }
+}
+
+#[test]
+fn bad_requests_exit_with_two() {
+    let out = temp_dir("bad");
+    let o = out.to_str().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["--policies", "random,smart"], "unknown policy `smart`"),
+        (&["--budgets", ""], "at least one budget"),
+        (&["--budgets", "50,0"], "not a positive budget"),
+        (&["--budgets", "-5"], "not a positive budget"),
+        (&["--budgets", "ten"], "not a whole number"),
+        (&["--maps", "0"], "--maps"),
+    ];
+    for (extra, message) in cases {
+        let mut args = vec!["experiment", "mars", "--out", o];
+        args.extend_from_slice(extra);
+        let (code, _, stderr) = continuum(&args);
+        assert_eq!(code, 2, "{extra:?}: {stderr}");
+        assert!(stderr.contains(message), "{extra:?}: {stderr}");
+    }
+}
+
+#[test]
+fn a_config_file_with_an_unknown_key_is_rejected_by_name() {
+    let dir = temp_dir("config");
+    let path = dir.join("mission.toml");
+    std::fs::write(&path, "grid_cells = 16\nuv_costt = 4\n").unwrap();
+    let (code, _, stderr) = continuum(&[
+        "experiment", "mars", "--config", path.to_str().unwrap(), "--out", dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("uv_costt") && stderr.contains("mission.toml"), "{stderr}");
+
+    std::fs::write(&path, "[kernel]\nsigma_cells = -1.0\ncutoff_cells = 2.0\n").unwrap();
+    let (code, _, stderr) = continuum(&[
+        "experiment", "mars", "--config", path.to_str().unwrap(), "--out", dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("kernel"), "{stderr}");
+}
