@@ -29,8 +29,20 @@ fn temp_dir(name: &str) -> PathBuf {
 fn a_small_study_writes_trials_summary_and_plots() {
     let out = temp_dir("small");
     let (code, stdout, stderr) = continuum(&[
-        "experiment", "mars", "--maps", "3", "--budgets", "10,16", "--iterations", "10",
-        "--seed", "5", "--jobs", "2", "--out", out.to_str().unwrap(),
+        "experiment",
+        "mars",
+        "--maps",
+        "3",
+        "--budgets",
+        "10,16",
+        "--iterations",
+        "10",
+        "--seed",
+        "5",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
     let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
@@ -79,14 +91,27 @@ fn a_config_file_with_an_unknown_key_is_rejected_by_name() {
     let path = dir.join("mission.toml");
     std::fs::write(&path, "grid_cells = 16\nuv_costt = 4\n").unwrap();
     let (code, _, stderr) = continuum(&[
-        "experiment", "mars", "--config", path.to_str().unwrap(), "--out", dir.to_str().unwrap(),
+        "experiment",
+        "mars",
+        "--config",
+        path.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     assert_eq!(code, 2);
-    assert!(stderr.contains("uv_costt") && stderr.contains("mission.toml"), "{stderr}");
+    assert!(
+        stderr.contains("uv_costt") && stderr.contains("mission.toml"),
+        "{stderr}"
+    );
 
     std::fs::write(&path, "[kernel]\nsigma_cells = -1.0\ncutoff_cells = 2.0\n").unwrap();
     let (code, _, stderr) = continuum(&[
-        "experiment", "mars", "--config", path.to_str().unwrap(), "--out", dir.to_str().unwrap(),
+        "experiment",
+        "mars",
+        "--config",
+        path.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     assert_eq!(code, 2);
     assert!(stderr.contains("kernel"), "{stderr}");

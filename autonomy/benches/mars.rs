@@ -6,9 +6,7 @@
 use std::hint::black_box;
 
 use autonomy::knowledge::mars_network;
-use autonomy::mars::{
-    study_map, GridPose, MarsConfig, MarsDomain, MarsModel, MarsSetting, Motion,
-};
+use autonomy::mars::{study_map, GridPose, MarsConfig, MarsDomain, MarsModel, MarsSetting, Motion};
 use autonomy::plan::{GreedyPlanner, MctsConfig, MctsPlanner, PlanRng, Planner};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rand::SeedableRng;

@@ -40,8 +40,14 @@ fn main() {
     let (mut first, mut buf) = (Vec::new(), Vec::new());
     domain.reset(&mut sim);
     domain.feasible(&sim, &mut first);
-    println!("budget {budget}, {samples} samples per action, H_init {:.1} nats", domain.entropy());
-    println!("{:<16} {:>18} {:>22}", "first action", "one-step gain", "random-rollout gain");
+    println!(
+        "budget {budget}, {samples} samples per action, H_init {:.1} nats",
+        domain.entropy()
+    );
+    println!(
+        "{:<16} {:>18} {:>22}",
+        "first action", "one-step gain", "random-rollout gain"
+    );
     for &action in &first {
         let mut one = Vec::with_capacity(samples);
         let mut whole = Vec::with_capacity(samples);

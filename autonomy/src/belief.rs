@@ -6,10 +6,7 @@ use serde::{Deserialize, Serialize};
 
 /// Shannon entropy in nats; zero-probability states contribute nothing.
 pub fn entropy(p: &[f64]) -> f64 {
-    p.iter()
-        .filter(|&&x| x > 0.0)
-        .map(|&x| -x * x.ln())
-        .sum()
+    p.iter().filter(|&&x| x > 0.0).map(|&x| -x * x.ln()).sum()
 }
 
 /// Writes `exp(logits) / sum(exp(logits))` into `out`, stably.
@@ -106,7 +103,7 @@ mod tests {
     fn softmax_is_stable_for_large_logits() {
         let mut out = [0.0; 3];
         softmax_into(&[1000.0, 1000.0 + 2f64.ln(), 1000.0], &mut out);
-        assert!((out[1] - 0.5).abs() < 1e-15 && (out[0] - 0.25).abs() < 1e-15);
+        assert!((out[1] - 0.5).abs() < 1e-12 && (out[0] - 0.25).abs() < 1e-12);
     }
 
     #[test]

@@ -7,8 +7,8 @@ use autonomy::belief::{entropy, KernelConfig};
 use autonomy::knowledge::{mars_network, Evidence};
 use autonomy::mars::{
     run_mission, run_study, study_map, GridPose, MarsAction, MarsConfig, MarsDomain, MarsModel,
-    MarsObservation, MarsPolicy, MarsSetting, MarsWorld, Motion, PolicyKind, RockSighting,
-    Sensor, StudyPlan,
+    MarsObservation, MarsPolicy, MarsSetting, MarsWorld, Motion, PolicyKind, RockSighting, Sensor,
+    StudyPlan,
 };
 use autonomy::plan::{InfoDomain, PlanRng};
 use rand::SeedableRng;
@@ -76,9 +76,21 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
         heading: 0,
     };
     let sightings = [
-        RockSighting { cell, bit: 3, z: [2, 2, 1, 0] },
-        RockSighting { cell, bit: 3, z: [2, 1, 1, 0] },
-        RockSighting { cell, bit: 77, z: [0, 1, 0, 0] },
+        RockSighting {
+            cell,
+            bit: 3,
+            z: [2, 2, 1, 0],
+        },
+        RockSighting {
+            cell,
+            bit: 3,
+            z: [2, 1, 1, 0],
+        },
+        RockSighting {
+            cell,
+            bit: 77,
+            z: [0, 1, 0, 0],
+        },
     ];
     for s1 in sightings {
         belief.update(
@@ -91,7 +103,11 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
         );
     }
     for reading in [2, 1] {
-        belief.update(&MarsObservation::Uv { cell, reading }, &s.model, &s.footprints);
+        belief.update(
+            &MarsObservation::Uv { cell, reading },
+            &s.model,
+            &s.footprints,
+        );
     }
     // Exact: rock 1's sightings are soft evidence on its features (product over sightings);
     // two rocks are two independent copies of the rock subtree, so their messages multiply.
@@ -99,7 +115,9 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
     let z = |f: &str, zs: &[usize]| -> Vec<f64> {
         let zv = net.var(&format!("Z{}", &f[1..])).unwrap();
         let t = &net.cpt(zv).table;
-        (0..3).map(|fv| zs.iter().map(|&zz| t[fv * 3 + zz]).product()).collect()
+        (0..3)
+            .map(|fv| zs.iter().map(|&zz| t[fv * 3 + zz]).product())
+            .collect()
     };
     let rock = |zs: [&[usize]; 3]| -> Vec<f64> {
         let mut e = Evidence::new();
@@ -107,7 +125,10 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
             e.likelihood(&net, f, &z(f, zs[k])).unwrap();
         }
         let post = net.posterior(l, &e).unwrap();
-        post.iter().zip(&net.cpt(l).table).map(|(p, q)| p / q).collect()
+        post.iter()
+            .zip(&net.cpt(l).table)
+            .map(|(p, q)| p / q)
+            .collect()
     };
     let r1 = rock([&[2, 2], &[2, 1], &[1, 1]]);
     let r2 = rock([&[0], &[1], &[0]]);
@@ -122,10 +143,16 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
     expected.iter_mut().for_each(|x| *x /= sum);
     let got = belief.probabilities(cell as usize);
     for k in 0..3 {
-        assert!((got[k] - expected[k]).abs() < 1e-12, "{got:?} vs {expected:?}");
+        assert!(
+            (got[k] - expected[k]).abs() < 1e-12,
+            "{got:?} vs {expected:?}"
+        );
     }
     // Nothing leaks to a neighbour with a local kernel.
-    assert_eq!(belief.probabilities(cell as usize + 1), &s.prior_belief().probabilities(0).clone());
+    assert_eq!(
+        belief.probabilities(cell as usize + 1),
+        &s.prior_belief().probabilities(0).clone()
+    );
 }
 
 #[test]
@@ -133,7 +160,11 @@ fn kernel_spreads_a_uv_reading_with_tempered_weights() {
     let s = setting();
     let mut belief = s.prior_belief();
     let cell = 10 * 32 + 10;
-    belief.update(&MarsObservation::Uv { cell, reading: 2 }, &s.model, &s.footprints);
+    belief.update(
+        &MarsObservation::Uv { cell, reading: 2 },
+        &s.model,
+        &s.footprints,
+    );
     let centre = *belief.probabilities(cell as usize);
     let side = *belief.probabilities(cell as usize + 1);
     // The neighbour at distance 1 gets the message to the power exp(-1/2).
@@ -142,9 +173,15 @@ fn kernel_spreads_a_uv_reading_with_tempered_weights() {
     let sum: f64 = expect.iter().sum();
     expect.iter_mut().for_each(|x| *x /= sum);
     for k in 0..3 {
-        assert!((side[k] - expect[k]).abs() < 1e-12, "{side:?} vs {expect:?}");
+        assert!(
+            (side[k] - expect[k]).abs() < 1e-12,
+            "{side:?} vs {expect:?}"
+        );
     }
-    assert_eq!(belief.probabilities(cell as usize + 3), s.prior_belief().probabilities(0));
+    assert_eq!(
+        belief.probabilities(cell as usize + 3),
+        s.prior_belief().probabilities(0)
+    );
 }
 
 #[test]
@@ -185,7 +222,10 @@ fn simulated_uv_gain_matches_the_exact_mutual_information() {
         total += domain.gain(&mut sim);
     }
     let mean = total / f64::from(n);
-    assert!((mean - expected).abs() < 0.01 * expected, "{mean} vs I(L;U) = {expected}");
+    assert!(
+        (mean - expected).abs() < 0.01 * expected,
+        "{mean} vs I(L;U) = {expected}"
+    );
 }
 
 #[test]
@@ -258,9 +298,16 @@ fn no_planner_exceeds_the_budget_and_none_stops_early() {
             for kind in PolicyKind::ALL {
                 let mut policy = MarsPolicy::new(kind, &s, map as u64 * 31 + u64::from(budget));
                 let out = run_mission(&s, &world, start, budget, &mut policy, 5);
-                assert!(out.spent <= budget, "{kind:?} spent {} of {budget}", out.spent);
+                assert!(
+                    out.spent <= budget,
+                    "{kind:?} spent {} of {budget}",
+                    out.spent
+                );
                 // The camera costs 1 and a turn is always possible: every budget is used up.
-                assert_eq!(out.spent, budget, "{kind:?} stopped early at budget {budget}");
+                assert_eq!(
+                    out.spent, budget,
+                    "{kind:?} stopped early at budget {budget}"
+                );
                 assert_eq!(out.spent, out.camera_actions + 8 * out.uv_actions);
                 for (pose, _) in &out.path {
                     assert!(s.on_map(*pose));
@@ -322,7 +369,10 @@ fn study_is_reproducible_and_independent_of_thread_count() {
         seed: 42,
     };
     let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| run_study(&s, &plan, &|| {}))
     };
     let strip = |v: Vec<autonomy::mars::TrialRecord>| {

@@ -89,7 +89,11 @@ fn mcts_finds_the_action_that_pays_over_the_whole_budget() {
     assert_eq!(mcts.stats().iterations, 400);
     assert!(mcts.stats().nodes > 8);
     // Its reward estimate is the sequence's gain over H_init: 8 / 100.
-    assert!((mcts.stats().best_reward - 0.08).abs() < 0.01, "{:?}", mcts.stats());
+    assert!(
+        (mcts.stats().best_reward - 0.08).abs() < 0.01,
+        "{:?}",
+        mcts.stats()
+    );
 }
 
 #[test]

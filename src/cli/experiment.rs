@@ -204,7 +204,14 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
                     .collect(),
             })
             .collect();
-        box_plot_png(&args.out.join(file), title, "sensing budget", y_label, &groups).runtime()?;
+        box_plot_png(
+            &args.out.join(file),
+            title,
+            "sensing budget",
+            y_label,
+            &groups,
+        )
+        .runtime()?;
     }
     let mut out = std::io::stdout().lock();
     writeln!(out, "{md}").runtime()?;
@@ -219,7 +226,8 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
 }
 
 fn write_trials(path: &Path, records: &[TrialRecord]) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
     w.write_record([
         "map",
         "budget",
@@ -250,6 +258,7 @@ fn write_trials(path: &Path, records: &[TrialRecord]) -> anyhow::Result<()> {
             format!("{:.6}", r.planning_time_s),
         ])?;
     }
-    w.flush().with_context(|| format!("writing {}", path.display()))?;
+    w.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }

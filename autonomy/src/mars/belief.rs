@@ -129,7 +129,12 @@ impl MarsBelief {
     }
 
     /// Folds an observation into the belief.
-    pub fn update(&mut self, observation: &MarsObservation, model: &MarsModel, footprints: &Footprints) {
+    pub fn update(
+        &mut self,
+        observation: &MarsObservation,
+        model: &MarsModel,
+        footprints: &Footprints,
+    ) {
         let mut deltas: Vec<(usize, LogMessage)> = Vec::new();
         match observation {
             MarsObservation::Camera { pose, rocks } => {
@@ -151,7 +156,11 @@ impl MarsBelief {
                 for sighting in rocks {
                     let key = (u64::from(sighting.cell) << 16) | u64::from(sighting.bit);
                     let rock = self.rocks.entry(key).or_insert_with(|| RockBelief {
-                        lambda: model.features.iter().flat_map(|f| vec![1.0; f.nf]).collect(),
+                        lambda: model
+                            .features
+                            .iter()
+                            .flat_map(|f| vec![1.0; f.nf])
+                            .collect(),
                         log_message: [0.0; LOCATION_TYPES],
                     });
                     model.rock_template.clear(&mut state);

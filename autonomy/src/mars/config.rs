@@ -100,7 +100,10 @@ impl MarsConfig {
             return bad("mcts.exploration", "must be finite and non-negative");
         }
         if self.mcts.iterations == 0 && self.mcts.time_limit_s.is_none() {
-            return bad("mcts.iterations", "must be positive unless a time limit is given");
+            return bad(
+                "mcts.iterations",
+                "must be positive unless a time limit is given",
+            );
         }
         crate::belief::SpatialKernel::new(self.kernel).map_err(|e| ConfigError {
             key: "kernel",

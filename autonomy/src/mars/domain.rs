@@ -211,7 +211,10 @@ impl MarsDomain<'_> {
             for _ in 0..rocks {
                 let u: f64 = rng.random();
                 let combo = cdf.partition_point(|&c| c <= u).min(cdf.len() - 1);
-                for (d, m) in delta.iter_mut().zip(&setting.model.combo_log_message[combo]) {
+                for (d, m) in delta
+                    .iter_mut()
+                    .zip(&setting.model.combo_log_message[combo])
+                {
                     *d += m;
                 }
             }

@@ -99,7 +99,10 @@ pub fn run_study(
     jobs.into_par_iter()
         .map(|(m, budget, policy)| {
             let (world, start) = &maps[m];
-            let tag = PolicyKind::ALL.iter().position(|p| *p == policy).unwrap_or(0) as u64;
+            let tag = PolicyKind::ALL
+                .iter()
+                .position(|p| *p == policy)
+                .unwrap_or(0) as u64;
             let mut planner = MarsPolicy::new(
                 policy,
                 setting,
@@ -157,7 +160,12 @@ pub struct BudgetSummary {
     pub comparisons: Vec<BaselineComparison>,
 }
 
-fn metric(records: &[TrialRecord], budget: u32, policy: PolicyKind, f: fn(&TrialRecord) -> f64) -> Vec<f64> {
+fn metric(
+    records: &[TrialRecord],
+    budget: u32,
+    policy: PolicyKind,
+    f: fn(&TrialRecord) -> f64,
+) -> Vec<f64> {
     let mut rows: Vec<&TrialRecord> = records
         .iter()
         .filter(|r| r.budget == budget && r.policy == policy)
@@ -185,8 +193,12 @@ pub fn summarize(records: &[TrialRecord], plan: &StudyPlan) -> Vec<BudgetSummary
                 let ref_gain = metric(records, budget, PolicyKind::Mcts, |r| r.info_gain);
                 let ref_recog = metric(records, budget, PolicyKind::Mcts, |r| r.recognition);
                 for &p in plan.policies.iter().filter(|p| **p != PolicyKind::Mcts) {
-                    let gain = paired_comparison(&metric(records, budget, p, |r| r.info_gain), &ref_gain);
-                    let recog = paired_comparison(&metric(records, budget, p, |r| r.recognition), &ref_recog);
+                    let gain =
+                        paired_comparison(&metric(records, budget, p, |r| r.info_gain), &ref_gain);
+                    let recog = paired_comparison(
+                        &metric(records, budget, p, |r| r.recognition),
+                        &ref_recog,
+                    );
                     if let (Ok(info_gain), Ok(recognition)) = (gain, recog) {
                         comparisons.push(BaselineComparison {
                             policy: p,
@@ -225,7 +237,11 @@ fn p_text(p: f64) -> String {
 }
 
 /// The summary as Markdown, laid out like the paper's Tables I and II.
-pub fn summary_markdown(summaries: &[BudgetSummary], plan: &StudyPlan, iterations: usize) -> String {
+pub fn summary_markdown(
+    summaries: &[BudgetSummary],
+    plan: &StudyPlan,
+    iterations: usize,
+) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Mars exploration study\n");
     let _ = writeln!(
@@ -281,7 +297,10 @@ pub fn summary_markdown(summaries: &[BudgetSummary], plan: &StudyPlan, iteration
         let _ = writeln!(md);
     }
     let _ = writeln!(md, "## Means and standard deviations\n");
-    let _ = writeln!(md, "| Budget | Policy | Information gain (nats) | Recognition score |");
+    let _ = writeln!(
+        md,
+        "| Budget | Policy | Information gain (nats) | Recognition score |"
+    );
     let _ = writeln!(md, "|---|---|---|---|");
     for s in summaries {
         for p in &s.policies {
@@ -310,6 +329,9 @@ mod tests {
         assert_eq!(a, derive_seed(7, &[1, 0]));
         assert_ne!(a, derive_seed(7, &[1, 1]));
         assert_ne!(a, derive_seed(8, &[1, 0]));
-        assert_ne!(derive_seed(7, &[2, 0, 50, 0]), derive_seed(7, &[2, 0, 50, 1]));
+        assert_ne!(
+            derive_seed(7, &[2, 0, 50, 0]),
+            derive_seed(7, &[2, 0, 50, 1])
+        );
     }
 }

@@ -195,7 +195,12 @@ impl MarsModel {
         let mut m = [0.0; LOCATION_TYPES];
         for (l, out) in m.iter_mut().enumerate() {
             let row = &self.uv_given_location[l * self.nb..(l + 1) * self.nb];
-            *out = row.iter().zip(lambda_b).map(|(p, x)| p * x).sum::<f64>().ln();
+            *out = row
+                .iter()
+                .zip(lambda_b)
+                .map(|(p, x)| p * x)
+                .sum::<f64>()
+                .ln();
         }
         m
     }

@@ -99,9 +99,8 @@ impl MarsWorld {
             location.push(l);
             let nb = model.nb;
             let lb = usize::from(l);
-            uv_material.push(
-                sample_index(rng, &model.uv_given_location[lb * nb..(lb + 1) * nb]) as u8,
-            );
+            uv_material
+                .push(sample_index(rng, &model.uv_given_location[lb * nb..(lb + 1) * nb]) as u8);
             rock_start.push(rocks.len() as u32);
             for bit in 0..side * side {
                 if rng.random::<f64>() >= config.rock_density {
@@ -152,7 +151,10 @@ impl MarsWorld {
 
     /// The rocks of one location cell, ordered by rock cell.
     pub fn rocks_in(&self, cell: usize) -> &[Rock] {
-        let (a, b) = (self.rock_start[cell] as usize, self.rock_start[cell + 1] as usize);
+        let (a, b) = (
+            self.rock_start[cell] as usize,
+            self.rock_start[cell + 1] as usize,
+        );
         &self.rocks[a..b]
     }
 
@@ -208,7 +210,12 @@ impl MarsWorld {
     }
 
     /// Takes a UV reading of the robot's cell.
-    pub fn observe_uv(&self, pose: GridPose, model: &MarsModel, rng: &mut PlanRng) -> Option<MarsObservation> {
+    pub fn observe_uv(
+        &self,
+        pose: GridPose,
+        model: &MarsModel,
+        rng: &mut PlanRng,
+    ) -> Option<MarsObservation> {
         let cell = self.cell_index(pose.x, pose.y)?;
         let b = usize::from(self.uv_material[cell]);
         let reading = sample_index(
