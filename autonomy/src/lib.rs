@@ -7,5 +7,6 @@
 pub mod belief;
 pub mod knowledge;
 pub mod mars;
+pub mod mvp;
 pub mod plan;
 pub mod stats;

@@ -5,10 +5,14 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context as _};
-use autonomy::knowledge::{mars_network, BayesNet};
+use autonomy::knowledge::{mars_network, mvp_network, BayesNet};
 use autonomy::mars::{
     run_study, summarize, summary_markdown, MarsConfig, MarsModel, MarsSetting, PolicyKind,
     StudyPlan, TrialRecord,
+};
+use autonomy::mvp::{
+    check_mvp_plan, mvp_summary_markdown, run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting,
+    MvpStudyPlan, MvpTrial,
 };
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,6 +24,42 @@ use crate::report::{box_plot_png, BoxGroup};
 pub enum ExperimentCommand {
     /// The Mars exploration simulation study (paper Sec. VI-C, Tables I and II, Fig. 6).
     Mars(MarsArgs),
+    /// The MVP study: learning P(water | terrain) online (paper Sec. VII, Tables IV to VII).
+    Mvp(MvpArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MvpArgs {
+    /// Number of random Voronoi maps.
+    #[arg(long, default_value_t = 50)]
+    maps: usize,
+    /// Sensing budgets, comma-separated.
+    #[arg(long, default_value = "60,80,100,120,140", allow_hyphen_values = true)]
+    budgets: String,
+    /// Policies, comma-separated: greedy, random, lawnmower, mcts.
+    #[arg(long, default_value = "greedy,random,lawnmower,mcts")]
+    policies: String,
+    /// MCTS iterations per decision (default 50: MCTS-50).
+    #[arg(long)]
+    iterations: Option<usize>,
+    /// Seed of maps, noise and planners.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// A TOML file of study settings (see `MvpConfig`); unknown keys are errors.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Experiment 1: the prior belief in each cell's true terrain class, e.g. 0.5.
+    #[arg(long)]
+    terrain_prior: Option<f64>,
+    /// Experiment 2: scientists' Dirichlet prior on one terrain class, `TERRAIN=a1,a2,a3`.
+    #[arg(long, value_name = "TERRAIN=a1,a2,a3", allow_hyphen_values = true)]
+    dirichlet_prior: Option<String>,
+    /// Output folder.
+    #[arg(long, default_value = "out/experiment-mvp")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -59,7 +99,49 @@ pub struct MarsArgs {
 pub fn run(cmd: ExperimentCommand) -> Result<(), Failure> {
     match cmd {
         ExperimentCommand::Mars(args) => mars(&args),
+        ExperimentCommand::Mvp(args) => mvp(&args),
     }
+}
+
+/// A progress bar over `total` trials.
+fn trial_bar(total: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} trials, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Box plots of one metric, one group per budget and one box per policy.
+fn metric_plot<R>(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    budgets: &[u32],
+    policies: &[(&str, Box<dyn Fn(&R) -> bool + '_>)],
+    records: &[R],
+    budget_of: fn(&R) -> u32,
+    value_of: fn(&R) -> f64,
+) -> anyhow::Result<()> {
+    let groups: Vec<BoxGroup> = budgets
+        .iter()
+        .map(|&b| BoxGroup {
+            label: format!("budget {b}"),
+            series: policies
+                .iter()
+                .map(|(name, is)| {
+                    let values = records
+                        .iter()
+                        .filter(|r| budget_of(r) == b && is(r))
+                        .map(value_of)
+                        .collect();
+                    (name.to_string(), values)
+                })
+                .collect(),
+        })
+        .collect();
+    box_plot_png(path, title, "sensing budget", y_label, &groups)
 }
 
 fn parse_budgets(text: &str) -> anyhow::Result<Vec<u32>> {
@@ -150,12 +232,7 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
         .with_context(|| format!("creating {}", args.out.display()))
         .runtime()?;
 
-    let total = (plan.maps * plan.budgets.len() * plan.policies.len()) as u64;
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} trials, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = trial_bar((plan.maps * plan.budgets.len() * plan.policies.len()) as u64);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
         .build()
@@ -171,7 +248,15 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
     std::fs::write(args.out.join("summary.md"), &md)
         .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
         .runtime()?;
-    for (file, title, y_label, pick) in [
+    let policies: Vec<(&str, Box<dyn Fn(&TrialRecord) -> bool>)> = plan
+        .policies
+        .iter()
+        .map(|&p| {
+            let is: Box<dyn Fn(&TrialRecord) -> bool> = Box::new(move |r| r.policy == p);
+            (p.name(), is)
+        })
+        .collect();
+    for (file, title, y_label, value_of) in [
         (
             "info_gain.png",
             "Information gain",
@@ -185,31 +270,15 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
             |r: &TrialRecord| r.recognition,
         ),
     ] {
-        let groups: Vec<BoxGroup> = plan
-            .budgets
-            .iter()
-            .map(|&b| BoxGroup {
-                label: format!("budget {b}"),
-                series: plan
-                    .policies
-                    .iter()
-                    .map(|&p| {
-                        let values = records
-                            .iter()
-                            .filter(|r| r.budget == b && r.policy == p)
-                            .map(pick)
-                            .collect();
-                        (p.name().to_string(), values)
-                    })
-                    .collect(),
-            })
-            .collect();
-        box_plot_png(
+        metric_plot(
             &args.out.join(file),
             title,
-            "sensing budget",
             y_label,
-            &groups,
+            &plan.budgets,
+            &policies,
+            &records,
+            |r| r.budget,
+            value_of,
         )
         .runtime()?;
     }
@@ -255,6 +324,210 @@ fn write_trials(path: &Path, records: &[TrialRecord]) -> anyhow::Result<()> {
             r.camera_actions.to_string(),
             r.uv_actions.to_string(),
             r.spent.to_string(),
+            format!("{:.6}", r.planning_time_s),
+        ])?;
+    }
+    w.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+fn parse_mvp_policies(text: &str) -> anyhow::Result<Vec<MvpPolicyKind>> {
+    let mut policies = Vec::new();
+    for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let p = MvpPolicyKind::parse(name).ok_or_else(|| {
+            anyhow!("--policies: unknown policy `{name}` (known: greedy, random, lawnmower, mcts)")
+        })?;
+        if !policies.contains(&p) {
+            policies.push(p);
+        }
+    }
+    if policies.is_empty() {
+        bail!("--policies: give at least one policy");
+    }
+    Ok(policies)
+}
+
+/// Parses `TERRAIN=a1,a2,a3`, the terrain given by name or index.
+fn parse_dirichlet_prior(text: &str, net: &BayesNet) -> anyhow::Result<(usize, [f64; 3])> {
+    let (terrain, values) = text
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--dirichlet-prior `{text}`: expected TERRAIN=a1,a2,a3"))?;
+    let t = net
+        .var("T")
+        .ok_or_else(|| anyhow!("the network has no variable `T`"))?;
+    let states = &net.variable(t).states;
+    let row = states
+        .iter()
+        .position(|s| s == terrain.trim())
+        .or_else(|| {
+            terrain
+                .trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|i| *i < states.len())
+        })
+        .ok_or_else(|| {
+            anyhow!(
+                "--dirichlet-prior: unknown terrain `{}` (known: {})",
+                terrain.trim(),
+                states.join(", ")
+            )
+        })?;
+    let alpha: Vec<f64> = values
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| anyhow!("--dirichlet-prior: `{}` is not a number", v.trim()))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let alpha: [f64; 3] = alpha.as_slice().try_into().map_err(|_| {
+        anyhow!(
+            "--dirichlet-prior: {} values given, the water variable has 3 states",
+            alpha.len()
+        )
+    })?;
+    if let Some(bad) = alpha.iter().find(|a| !(a.is_finite() && **a > 0.0)) {
+        bail!("--dirichlet-prior: hyper-parameter {bad} must be positive");
+    }
+    Ok((row, alpha))
+}
+
+/// Reads an MVP configuration file.
+fn load_mvp_config(path: &Path) -> anyhow::Result<MvpConfig> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading configuration {}", path.display()))?;
+    let config: MvpConfig =
+        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    config
+        .validate()
+        .with_context(|| format!("configuration {}", path.display()))?;
+    Ok(config)
+}
+
+fn mvp(args: &MvpArgs) -> Result<(), Failure> {
+    let budgets = parse_budgets(&args.budgets).input()?;
+    let policies = parse_mvp_policies(&args.policies).input()?;
+    if args.maps == 0 {
+        return Err(anyhow!("--maps must be at least 1")).input();
+    }
+    let mut config = match &args.config {
+        Some(path) => load_mvp_config(path).input()?,
+        None => MvpConfig::default(),
+    };
+    if let Some(n) = args.iterations {
+        config.mcts.iterations = n;
+    }
+    let iterations = config.mcts.iterations;
+    let net = mvp_network().runtime()?;
+    let dirichlet_prior = args
+        .dirichlet_prior
+        .as_deref()
+        .map(|t| parse_dirichlet_prior(t, &net))
+        .transpose()
+        .input()?;
+    let setting = MvpSetting::new(config, net).input()?;
+    let plan = MvpStudyPlan {
+        maps: args.maps,
+        budgets,
+        policies,
+        seed: args.seed,
+        terrain_prior: args.terrain_prior,
+        dirichlet_prior,
+    };
+    check_mvp_plan(&setting, &plan).input()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let bar = trial_bar((plan.maps * plan.budgets.len() * plan.policies.len()) as u64);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .runtime()?;
+    let started = Instant::now();
+    let records = pool
+        .install(|| run_mvp_study(&setting, &plan, &|| bar.inc(1)))
+        .runtime()?;
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    write_mvp_trials(&args.out.join("trials.csv"), &records).runtime()?;
+    let md = mvp_summary_markdown(&records, &plan, iterations);
+    std::fs::write(args.out.join("summary.md"), &md)
+        .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
+        .runtime()?;
+    let policies: Vec<(&str, Box<dyn Fn(&MvpTrial) -> bool>)> = plan
+        .policies
+        .iter()
+        .map(|&p| {
+            let is: Box<dyn Fn(&MvpTrial) -> bool> = Box::new(move |r| r.policy == p);
+            (p.name(), is)
+        })
+        .collect();
+    for (file, title, y_label, value_of) in [
+        (
+            "info_gain.png",
+            "MVP information gain on water",
+            "information gain (nats)",
+            (|r: &MvpTrial| r.info_gain) as fn(&MvpTrial) -> f64,
+        ),
+        (
+            "recognition.png",
+            "MVP recognition score",
+            "mean belief in the true water class",
+            |r: &MvpTrial| r.recognition,
+        ),
+    ] {
+        metric_plot(
+            &args.out.join(file),
+            title,
+            y_label,
+            &plan.budgets,
+            &policies,
+            &records,
+            |r| r.budget,
+            value_of,
+        )
+        .runtime()?;
+    }
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{md}").runtime()?;
+    writeln!(
+        out,
+        "{} trials in {wall_s:.1} s; results in {}",
+        records.len(),
+        args.out.display()
+    )
+    .runtime()?;
+    Ok(())
+}
+
+fn write_mvp_trials(path: &Path, records: &[MvpTrial]) -> anyhow::Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    w.write_record([
+        "map",
+        "budget",
+        "policy",
+        "info_gain_nats",
+        "recognition",
+        "moves",
+        "nss_readings",
+        "spent",
+        "at_goal",
+        "planning_time_s",
+    ])?;
+    for r in records {
+        w.write_record([
+            r.map.to_string(),
+            r.budget.to_string(),
+            r.policy.name().to_string(),
+            format!("{:.6}", r.info_gain),
+            format!("{:.6}", r.recognition),
+            r.moves.to_string(),
+            r.nss_readings.to_string(),
+            r.spent.to_string(),
+            r.at_goal.to_string(),
             format!("{:.6}", r.planning_time_s),
         ])?;
     }

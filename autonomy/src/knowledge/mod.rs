@@ -20,6 +20,14 @@ pub use template::{LikelihoodTemplate, TemplateNode, TemplateState, MAX_TEMPLATE
 /// The Mars knowledge network of the paper's Sec. VI-B, as shipped with the binary.
 pub const MARS_NETWORK_BIF: &str = include_str!("../../networks/mars.bif");
 
+/// The MVP knowledge network of the paper's Sec. VII (Fig. 10), as shipped with the binary.
+pub const MVP_NETWORK_BIF: &str = include_str!("../../networks/mvp.bif");
+
+/// Parses the embedded MVP network.
+pub fn mvp_network() -> Result<BayesNet, BifError> {
+    BayesNet::from_bif_str(MVP_NETWORK_BIF, "networks/mvp.bif")
+}
+
 /// Parses the embedded Mars network.
 pub fn mars_network() -> Result<BayesNet, BifError> {
     BayesNet::from_bif_str(MARS_NETWORK_BIF, "networks/mars.bif")

@@ -11,7 +11,7 @@ use super::domain::MarsSetting;
 use super::geometry::GridPose;
 use super::mission::{run_mission, MarsPolicy, PolicyKind};
 use super::world::MarsWorld;
-use crate::plan::PlanRng;
+use crate::plan::{derive_seed, PlanRng};
 use crate::stats::{paired_comparison, summary, PairedComparison, Summary};
 
 /// What to run.
@@ -50,18 +50,6 @@ pub struct TrialRecord {
     pub spent: u32,
     /// Wall time spent planning, seconds.
     pub planning_time_s: f64,
-}
-
-/// SplitMix64 of a seed and a tag: independent, reproducible streams per map, trial and role.
-fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
-    let mut z = seed;
-    for &p in parts {
-        z = z.wrapping_add(p.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-    }
-    z
 }
 
 /// The world and start pose of map `index` of a study seeded with `seed`.
@@ -317,21 +305,4 @@ pub fn summary_markdown(
         }
     }
     md
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn derived_seeds_differ_per_part_and_repeat() {
-        let a = derive_seed(7, &[1, 0]);
-        assert_eq!(a, derive_seed(7, &[1, 0]));
-        assert_ne!(a, derive_seed(7, &[1, 1]));
-        assert_ne!(a, derive_seed(8, &[1, 0]));
-        assert_ne!(
-            derive_seed(7, &[2, 0, 50, 0]),
-            derive_seed(7, &[2, 0, 50, 1])
-        );
-    }
 }

@@ -19,6 +19,36 @@ use rand_chacha::ChaCha8Rng;
 /// The random number generator of every planner and simulator: seeded, portable, reproducible.
 pub type PlanRng = ChaCha8Rng;
 
+/// SplitMix64 of a seed and a list of tags: independent, reproducible streams per map, trial and
+/// role, whatever order trials run in.
+pub fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
+    let mut z = seed;
+    for &p in parts {
+        z = z.wrapping_add(p.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+    }
+    z
+}
+
+#[cfg(test)]
+mod tests {
+    use super::derive_seed;
+
+    #[test]
+    fn derived_seeds_differ_per_part_and_repeat() {
+        let a = derive_seed(7, &[1, 0]);
+        assert_eq!(a, derive_seed(7, &[1, 0]));
+        assert_ne!(a, derive_seed(7, &[1, 1]));
+        assert_ne!(a, derive_seed(8, &[1, 0]));
+        assert_ne!(
+            derive_seed(7, &[2, 0, 50, 0]),
+            derive_seed(7, &[2, 0, 50, 1])
+        );
+    }
+}
+
 /// What a study offers its planners: the current state of the mission (belief, pose, remaining
 /// budget) and a simulator that plays sensing actions on a copy of the belief.
 pub trait InfoDomain {

@@ -1,0 +1,20 @@
+//! The MVP study (paper Sec. VII): learning `P(water | terrain)` online with Dirichlet rows while
+//! planning goal-constrained sensing paths, on Voronoi terrain maps.
+
+mod belief;
+mod config;
+mod domain;
+mod experiment;
+mod lawnmower;
+mod mission;
+mod world;
+
+pub use belief::{cell_joint, water_marginal, Joint, MvpBelief};
+pub use config::{MvpConfig, MvpConfigError};
+pub use domain::{Direction, MvpAction, MvpDomain, MvpError, MvpSetting, MvpSim};
+pub use experiment::{
+    check_mvp_plan, mvp_map, mvp_summary_markdown, run_mvp_study, MvpStudyPlan, MvpTrial,
+};
+pub use lawnmower::{lawnmower_plan, LawnmowerPlanner};
+pub use mission::{run_mvp_mission, MvpOutcome, MvpPolicy, MvpPolicyKind};
+pub use world::{MvpWorld, CLASSES};

@@ -1,0 +1,309 @@
+//! SLIC and SLICO (Achanta et al., 2012) in plain Rust.
+//!
+//! The same algorithm as OpenCV's: a regular grid of seeds moved to the lowest gradient of their
+//! 3x3 neighbourhood, then `iterations` rounds of assigning each pixel to the nearest centre in a
+//! `2S x 2S` window (distance `dc^2 / m_c^2 + ds^2 / S^2`, with `m_c` the ruler for SLIC and the
+//! cluster's largest colour distance of the previous round for SLICO) and moving each centre to
+//! the mean of its pixels, and finally merging fragments smaller than a quarter of a superpixel
+//! into a neighbour. It is faster than OpenCV's mostly by working on `f32` with row slices and
+//! by running single-threaded without OpenCV's per-call overheads.
+
+use super::Superpixels;
+use crate::config::{SlicAlgorithm, SlicConfig};
+
+#[derive(Debug, Clone, Copy)]
+struct Centre {
+    l: f32,
+    a: f32,
+    b: f32,
+    x: f32,
+    y: f32,
+}
+
+fn colour_distance2(p: &[f32; 3], c: &Centre) -> f32 {
+    let dl = p[0] - c.l;
+    let da = p[1] - c.a;
+    let db = p[2] - c.b;
+    dl * dl + da * da + db * db
+}
+
+/// Superpixels of a row-major Lab image of 3 bytes per pixel.
+pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConfig) -> Superpixels {
+    let pixels: Vec<[f32; 3]> = lab
+        .chunks_exact(3)
+        .map(|p| [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])])
+        .collect();
+    let region = config.region_size_px.max(1) as f32;
+    let nx = ((width as f32 / region).round() as usize).max(1);
+    let ny = ((height as f32 / region).round() as usize).max(1);
+    let step_x = width as f32 / nx as f32;
+    let step_y = height as f32 / ny as f32;
+    let mut centres = seeds(&pixels, width, height, nx, ny, step_x, step_y);
+    let k = centres.len();
+    let reach = step_x.max(step_y).ceil() as isize;
+    let inv_area = 1.0 / (step_x * step_y);
+    let adaptive = config.algorithm != SlicAlgorithm::Slic;
+    let ruler2 = (config.ruler * config.ruler).max(f32::MIN_POSITIVE);
+    // SLICO starts every cluster at a colour scale of 10, as Achanta's reference code does.
+    let mut max_colour2 = vec![100.0f32; k];
+    let n = width * height;
+    let mut labels = vec![0u32; n];
+    let mut dist = vec![f32::INFINITY; n];
+    let mut dx2 = Vec::with_capacity(2 * reach as usize + 1);
+    for _ in 0..config.iterations.max(1) {
+        dist.fill(f32::INFINITY);
+        for (ci, c) in centres.iter().enumerate() {
+            let colour_weight = if adaptive {
+                1.0 / max_colour2[ci].max(1.0)
+            } else {
+                1.0 / ruler2
+            };
+            let cx = c.x.round() as isize;
+            let cy = c.y.round() as isize;
+            let x0 = (cx - reach).max(0) as usize;
+            let x1 = ((cx + reach + 1).max(0) as usize).min(width);
+            let y0 = (cy - reach).max(0) as usize;
+            let y1 = ((cy + reach + 1).max(0) as usize).min(height);
+            if x0 >= x1 || y0 >= y1 {
+                continue;
+            }
+            dx2.clear();
+            dx2.extend((x0..x1).map(|x| {
+                let d = x as f32 - c.x;
+                d * d * inv_area
+            }));
+            let label = ci as u32;
+            for y in y0..y1 {
+                let dy = y as f32 - c.y;
+                let dy2 = dy * dy * inv_area;
+                let row = y * width;
+                let span = row + x0..row + x1;
+                let prow = &pixels[span.clone()];
+                let drow = &mut dist[span.clone()];
+                let lrow = &mut labels[span];
+                for (((p, d), l), &sx) in prow.iter().zip(drow).zip(lrow).zip(&dx2) {
+                    let total = colour_distance2(p, c) * colour_weight + sx + dy2;
+                    if total < *d {
+                        *d = total;
+                        *l = label;
+                    }
+                }
+            }
+        }
+        update(&pixels, width, &labels, &mut centres, &mut max_colour2);
+    }
+    let min_size = ((step_x * step_y) / 4.0) as usize;
+    let labels = enforce_connectivity(&labels, width, height, min_size);
+    Superpixels::from_sparse(width, height, labels)
+}
+
+fn seeds(
+    pixels: &[[f32; 3]],
+    width: usize,
+    height: usize,
+    nx: usize,
+    ny: usize,
+    step_x: f32,
+    step_y: f32,
+) -> Vec<Centre> {
+    let intensity = |x: usize, y: usize| pixels[y * width + x][0];
+    let gradient = |x: usize, y: usize| {
+        let (xl, xr) = (x.saturating_sub(1), (x + 1).min(width - 1));
+        let (yu, yd) = (y.saturating_sub(1), (y + 1).min(height - 1));
+        let gx = intensity(xr, y) - intensity(xl, y);
+        let gy = intensity(x, yd) - intensity(x, yu);
+        gx * gx + gy * gy
+    };
+    let mut centres = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let x = (((i as f32 + 0.5) * step_x) as usize).min(width - 1);
+            let y = (((j as f32 + 0.5) * step_y) as usize).min(height - 1);
+            let mut best = (gradient(x, y), x, y);
+            for yy in y.saturating_sub(1)..=(y + 1).min(height - 1) {
+                for xx in x.saturating_sub(1)..=(x + 1).min(width - 1) {
+                    let g = gradient(xx, yy);
+                    if g < best.0 {
+                        best = (g, xx, yy);
+                    }
+                }
+            }
+            let p = pixels[best.2 * width + best.1];
+            centres.push(Centre {
+                l: p[0],
+                a: p[1],
+                b: p[2],
+                x: best.1 as f32,
+                y: best.2 as f32,
+            });
+        }
+    }
+    centres
+}
+
+fn update(
+    pixels: &[[f32; 3]],
+    width: usize,
+    labels: &[u32],
+    centres: &mut [Centre],
+    max_colour2: &mut [f32],
+) {
+    let k = centres.len();
+    let mut sums = vec![[0.0f64; 5]; k];
+    let mut counts = vec![0u32; k];
+    max_colour2.fill(1.0);
+    for (i, (p, &l)) in pixels.iter().zip(labels).enumerate() {
+        let ci = l as usize;
+        let d = colour_distance2(p, &centres[ci]);
+        if d > max_colour2[ci] {
+            max_colour2[ci] = d;
+        }
+        let s = &mut sums[ci];
+        s[0] += f64::from(p[0]);
+        s[1] += f64::from(p[1]);
+        s[2] += f64::from(p[2]);
+        s[3] += (i % width) as f64;
+        s[4] += (i / width) as f64;
+        counts[ci] += 1;
+    }
+    for ((c, s), &n) in centres.iter_mut().zip(&sums).zip(&counts) {
+        if n > 0 {
+            let inv = 1.0 / f64::from(n);
+            *c = Centre {
+                l: (s[0] * inv) as f32,
+                a: (s[1] * inv) as f32,
+                b: (s[2] * inv) as f32,
+                x: (s[3] * inv) as f32,
+                y: (s[4] * inv) as f32,
+            };
+        }
+    }
+}
+
+/// Relabels 4-connected fragments, merging those of at most `min_size` pixels into the label of
+/// a neighbour met earlier in raster order (Achanta's reference connectivity step).
+fn enforce_connectivity(labels: &[u32], width: usize, height: usize, min_size: usize) -> Vec<u32> {
+    const UNSET: u32 = u32::MAX;
+    let n = width * height;
+    let mut out = vec![UNSET; n];
+    let mut next = 0u32;
+    let mut segment: Vec<usize> = Vec::new();
+    for start in 0..n {
+        if out[start] != UNSET {
+            continue;
+        }
+        let (sx, sy) = (start % width, start / width);
+        let neighbour_label = [
+            (sx > 0).then(|| start - 1),
+            (sy > 0).then(|| start - width),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|j| out[j])
+        .find(|&l| l != UNSET);
+        let original = labels[start];
+        segment.clear();
+        segment.push(start);
+        out[start] = next;
+        let mut head = 0;
+        while head < segment.len() {
+            let i = segment[head];
+            head += 1;
+            let (x, y) = (i % width, i / width);
+            let candidates = [
+                (x > 0).then(|| i - 1),
+                (x + 1 < width).then(|| i + 1),
+                (y > 0).then(|| i - width),
+                (y + 1 < height).then(|| i + width),
+            ];
+            for j in candidates.into_iter().flatten() {
+                if out[j] == UNSET && labels[j] == original {
+                    out[j] = next;
+                    segment.push(j);
+                }
+            }
+        }
+        match neighbour_label {
+            Some(l) if segment.len() <= min_size => {
+                for &i in &segment {
+                    out[i] = l;
+                }
+            }
+            _ => next += 1,
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SuperpixelBackend;
+
+    fn config(iterations: u32) -> SlicConfig {
+        SlicConfig {
+            backend: SuperpixelBackend::Rust,
+            algorithm: SlicAlgorithm::Slico,
+            region_size_px: 8,
+            ruler: 10.0,
+            iterations,
+            downscale: 1,
+        }
+    }
+
+    #[test]
+    fn a_uniform_image_gives_the_seed_grid_and_a_disc_gets_its_own_superpixels() {
+        let (w, h) = (64, 48);
+        let flat = vec![128u8; w * h * 3];
+        let sp = compute(&flat, w, h, &config(5));
+        assert_eq!(sp.count, 8 * 6, "one superpixel per grid cell");
+        // A bright disc of radius 10 at (30, 22) on a dark ground: no superpixel straddles it.
+        let mut img = vec![40u8; w * h * 3];
+        for y in 0..h {
+            for x in 0..w {
+                let (dx, dy) = (x as f32 - 30.0, y as f32 - 22.0);
+                if dx * dx + dy * dy <= 100.0 {
+                    img[(y * w + x) * 3] = 220;
+                }
+            }
+        }
+        let sp = compute(&img, w, h, &config(10));
+        let mut inside = vec![0usize; sp.count];
+        let mut total = vec![0usize; sp.count];
+        for y in 0..h {
+            for x in 0..w {
+                let l = sp.labels[y * w + x] as usize;
+                total[l] += 1;
+                if img[(y * w + x) * 3] == 220 {
+                    inside[l] += 1;
+                }
+            }
+        }
+        let mixed = (0..sp.count)
+            .filter(|&l| inside[l] > 0 && inside[l] < total[l])
+            .map(|l| inside[l].min(total[l] - inside[l]))
+            .sum::<usize>();
+        assert!(mixed <= 8, "{mixed} pixels on the wrong side of the disc edge");
+    }
+
+    #[test]
+    fn fragments_are_merged_and_labels_are_dense() {
+        // Labels: a 3-pixel island of label 1 inside label 0, and label 2 on the right half.
+        let (w, h) = (8, 4);
+        let mut labels = vec![0u32; w * h];
+        for y in 0..h {
+            for x in 4..w {
+                labels[y * w + x] = 2;
+            }
+        }
+        labels[w + 1] = 1;
+        labels[w + 2] = 1;
+        labels[2 * w + 1] = 1;
+        let out = enforce_connectivity(&labels, w, h, 4);
+        assert_eq!(out[w + 1], out[0], "the island joins its neighbour");
+        let mut seen: Vec<u32> = out.clone();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen, vec![0, 1]);
+    }
+}
