@@ -113,35 +113,92 @@ fn trial_bar(total: u64) -> ProgressBar {
     bar
 }
 
-/// Box plots of one metric, one group per budget and one box per policy.
-fn metric_plot<R>(
-    path: &Path,
-    title: &str,
-    y_label: &str,
+/// What the plots need of a trial record of any study.
+trait Trial {
+    fn budget(&self) -> u32;
+    fn policy_name(&self) -> &'static str;
+    fn info_gain(&self) -> f64;
+    fn recognition(&self) -> f64;
+}
+
+impl Trial for TrialRecord {
+    fn budget(&self) -> u32 {
+        self.budget
+    }
+    fn policy_name(&self) -> &'static str {
+        self.policy.name()
+    }
+    fn info_gain(&self) -> f64 {
+        self.info_gain
+    }
+    fn recognition(&self) -> f64 {
+        self.recognition
+    }
+}
+
+impl Trial for MvpTrial {
+    fn budget(&self) -> u32 {
+        self.budget
+    }
+    fn policy_name(&self) -> &'static str {
+        self.policy.name()
+    }
+    fn info_gain(&self) -> f64 {
+        self.info_gain
+    }
+    fn recognition(&self) -> f64 {
+        self.recognition
+    }
+}
+
+/// Writes `info_gain.png` and `recognition.png`: one group per budget, one box per policy.
+fn study_plots<R: Trial>(
+    out: &Path,
+    study: &str,
     budgets: &[u32],
-    policies: &[(&str, Box<dyn Fn(&R) -> bool + '_>)],
+    policies: &[&'static str],
     records: &[R],
-    budget_of: fn(&R) -> u32,
-    value_of: fn(&R) -> f64,
 ) -> anyhow::Result<()> {
-    let groups: Vec<BoxGroup> = budgets
-        .iter()
-        .map(|&b| BoxGroup {
-            label: format!("budget {b}"),
-            series: policies
-                .iter()
-                .map(|(name, is)| {
-                    let values = records
-                        .iter()
-                        .filter(|r| budget_of(r) == b && is(r))
-                        .map(value_of)
-                        .collect();
-                    (name.to_string(), values)
-                })
-                .collect(),
-        })
-        .collect();
-    box_plot_png(path, title, "sensing budget", y_label, &groups)
+    for (file, title, y_label, value_of) in [
+        (
+            "info_gain.png",
+            "information gain",
+            "information gain (nats)",
+            R::info_gain as fn(&R) -> f64,
+        ),
+        (
+            "recognition.png",
+            "recognition score",
+            "mean belief in the true class",
+            R::recognition,
+        ),
+    ] {
+        let groups: Vec<BoxGroup> = budgets
+            .iter()
+            .map(|&b| BoxGroup {
+                label: format!("budget {b}"),
+                series: policies
+                    .iter()
+                    .map(|&p| {
+                        let values = records
+                            .iter()
+                            .filter(|r| r.budget() == b && r.policy_name() == p)
+                            .map(value_of)
+                            .collect();
+                        (p.to_string(), values)
+                    })
+                    .collect(),
+            })
+            .collect();
+        box_plot_png(
+            &out.join(file),
+            &format!("{study}: {title}"),
+            "sensing budget",
+            y_label,
+            &groups,
+        )?;
+    }
+    Ok(())
 }
 
 fn parse_budgets(text: &str) -> anyhow::Result<Vec<u32>> {
@@ -248,40 +305,8 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
     std::fs::write(args.out.join("summary.md"), &md)
         .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
         .runtime()?;
-    let policies: Vec<(&str, Box<dyn Fn(&TrialRecord) -> bool>)> = plan
-        .policies
-        .iter()
-        .map(|&p| {
-            let is: Box<dyn Fn(&TrialRecord) -> bool> = Box::new(move |r| r.policy == p);
-            (p.name(), is)
-        })
-        .collect();
-    for (file, title, y_label, value_of) in [
-        (
-            "info_gain.png",
-            "Information gain",
-            "information gain (nats)",
-            (|r: &TrialRecord| r.info_gain) as fn(&TrialRecord) -> f64,
-        ),
-        (
-            "recognition.png",
-            "Recognition score",
-            "mean belief in the true class",
-            |r: &TrialRecord| r.recognition,
-        ),
-    ] {
-        metric_plot(
-            &args.out.join(file),
-            title,
-            y_label,
-            &plan.budgets,
-            &policies,
-            &records,
-            |r| r.budget,
-            value_of,
-        )
-        .runtime()?;
-    }
+    let names: Vec<&'static str> = plan.policies.iter().map(|p| p.name()).collect();
+    study_plots(&args.out, "Mars study", &plan.budgets, &names, &records).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(out, "{md}").runtime()?;
     writeln!(
@@ -456,40 +481,8 @@ fn mvp(args: &MvpArgs) -> Result<(), Failure> {
     std::fs::write(args.out.join("summary.md"), &md)
         .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
         .runtime()?;
-    let policies: Vec<(&str, Box<dyn Fn(&MvpTrial) -> bool>)> = plan
-        .policies
-        .iter()
-        .map(|&p| {
-            let is: Box<dyn Fn(&MvpTrial) -> bool> = Box::new(move |r| r.policy == p);
-            (p.name(), is)
-        })
-        .collect();
-    for (file, title, y_label, value_of) in [
-        (
-            "info_gain.png",
-            "MVP information gain on water",
-            "information gain (nats)",
-            (|r: &MvpTrial| r.info_gain) as fn(&MvpTrial) -> f64,
-        ),
-        (
-            "recognition.png",
-            "MVP recognition score",
-            "mean belief in the true water class",
-            |r: &MvpTrial| r.recognition,
-        ),
-    ] {
-        metric_plot(
-            &args.out.join(file),
-            title,
-            y_label,
-            &plan.budgets,
-            &policies,
-            &records,
-            |r| r.budget,
-            value_of,
-        )
-        .runtime()?;
-    }
+    let names: Vec<&'static str> = plan.policies.iter().map(|p| p.name()).collect();
+    study_plots(&args.out, "MVP study", &plan.budgets, &names, &records).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(out, "{md}").runtime()?;
     writeln!(

@@ -32,23 +32,6 @@ pub fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
     z
 }
 
-#[cfg(test)]
-mod tests {
-    use super::derive_seed;
-
-    #[test]
-    fn derived_seeds_differ_per_part_and_repeat() {
-        let a = derive_seed(7, &[1, 0]);
-        assert_eq!(a, derive_seed(7, &[1, 0]));
-        assert_ne!(a, derive_seed(7, &[1, 1]));
-        assert_ne!(a, derive_seed(8, &[1, 0]));
-        assert_ne!(
-            derive_seed(7, &[2, 0, 50, 0]),
-            derive_seed(7, &[2, 0, 50, 1])
-        );
-    }
-}
-
 /// What a study offers its planners: the current state of the mission (belief, pose, remaining
 /// budget) and a simulator that plays sensing actions on a copy of the belief.
 pub trait InfoDomain {
@@ -79,4 +62,21 @@ pub trait InfoDomain {
 pub trait Planner<D: InfoDomain> {
     /// Chooses the next action, or `None` when no action is feasible (the budget is spent).
     fn plan(&mut self, domain: &D) -> Option<D::Action>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::derive_seed;
+
+    #[test]
+    fn derived_seeds_differ_per_part_and_repeat() {
+        let a = derive_seed(7, &[1, 0]);
+        assert_eq!(a, derive_seed(7, &[1, 0]));
+        assert_ne!(a, derive_seed(7, &[1, 1]));
+        assert_ne!(a, derive_seed(8, &[1, 0]));
+        assert_ne!(
+            derive_seed(7, &[2, 0, 50, 0]),
+            derive_seed(7, &[2, 0, 50, 1])
+        );
+    }
 }

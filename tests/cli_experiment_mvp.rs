@@ -1,0 +1,113 @@
+//! `continuum experiment mvp`: outputs, and requests refused before any work.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn continuum(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_continuum"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("continuum-mvp-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_small_study_with_a_terrain_prior_writes_tables_iv_to_vi() {
+    let out = temp_dir("small");
+    let (code, stdout, stderr) = continuum(&[
+        "experiment",
+        "mvp",
+        "--maps",
+        "3",
+        "--budgets",
+        "40,60",
+        "--iterations",
+        "5",
+        "--terrain-prior",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + 3 * 2 * 4);
+    // Every mission ends at the goal.
+    assert!(
+        rows[1..]
+            .iter()
+            .all(|r| r.split(',').nth(8) == Some("true")),
+        "{csv}"
+    );
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    for label in [
+        "tbl:mvpinfo-gain",
+        "tbl:mvpacc-score",
+        "tbl:prior1",
+        "Experiment 1",
+    ] {
+        assert!(md.contains(label), "{label} missing");
+    }
+    assert!(stdout.contains("24 trials"));
+    assert!(out.join("info_gain.png").exists() && out.join("recognition.png").exists());
+}
+
+#[test]
+fn infeasible_requests_exit_with_two_before_any_work() {
+    let dir = temp_dir("bad");
+    let o = dir.to_str().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["--budgets", "30"], "cannot reach the goal"),
+        (&["--dirichlet-prior", "pavement=1,0,1"], "must be positive"),
+        (&["--dirichlet-prior", "pavement=1,2"], "2 values given"),
+        (
+            &["--dirichlet-prior", "swamp=1,1,1"],
+            "unknown terrain `swamp`",
+        ),
+        (&["--terrain-prior", "1.2"], "strictly between 0 and 1"),
+        (
+            &["--policies", "lawnmower,spiral"],
+            "unknown policy `spiral`",
+        ),
+    ];
+    for (extra, message) in cases {
+        let mut args = vec!["experiment", "mvp", "--maps", "2", "--out", o];
+        args.extend_from_slice(extra);
+        let (code, _, stderr) = continuum(&args);
+        assert_eq!(code, 2, "{extra:?}: {stderr}");
+        assert!(stderr.contains(message), "{extra:?}: {stderr}");
+        assert!(
+            !dir.join("trials.csv").exists(),
+            "{extra:?} did work before refusing"
+        );
+    }
+    let config = dir.join("mvp.toml");
+    std::fs::write(&config, "goal = [3, 25]\n").unwrap();
+    let (code, _, stderr) = continuum(&[
+        "experiment",
+        "mvp",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("goal") && stderr.contains("outside the map"),
+        "{stderr}"
+    );
+}
