@@ -8,5 +8,6 @@ pub mod belief;
 pub mod knowledge;
 pub mod mars;
 pub mod mvp;
+pub mod occupancy;
 pub mod plan;
 pub mod stats;

@@ -26,6 +26,7 @@ struct RockBelief {
 #[derive(Debug, Clone)]
 pub struct MarsBelief {
     grid: usize,
+    rows: usize,
     words: usize,
     kernel: SpatialKernel,
     log_prior: LogMessage,
@@ -42,11 +43,18 @@ pub struct MarsBelief {
 
 impl MarsBelief {
     /// The prior belief: every cell at the network's prior on `L`, nothing seen.
-    pub fn new(grid: usize, words: usize, model: &MarsModel, kernel: SpatialKernel) -> Self {
-        let cells = grid * grid;
+    pub fn new(
+        grid: usize,
+        rows: usize,
+        words: usize,
+        model: &MarsModel,
+        kernel: SpatialKernel,
+    ) -> Self {
+        let cells = grid * rows;
         let h = entropy(&model.prior);
         Self {
             grid,
+            rows,
             words,
             kernel,
             log_prior: model.log_prior,
@@ -62,9 +70,14 @@ impl MarsBelief {
         }
     }
 
-    /// Location cells along a side.
+    /// Location cells along x.
     pub fn grid(&self) -> usize {
         self.grid
+    }
+
+    /// Location cells along y.
+    pub fn rows(&self) -> usize {
+        self.rows
     }
 
     /// `P(L)` of one cell.
@@ -138,10 +151,10 @@ impl MarsBelief {
         let mut deltas: Vec<(usize, LogMessage)> = Vec::new();
         match observation {
             MarsObservation::Camera { pose, rocks } => {
-                let g = self.grid as i32;
+                let (g, h) = (self.grid as i32, self.rows as i32);
                 for fc in footprints.of(pose.heading) {
                     let (x, y) = (pose.x + fc.dx, pose.y + fc.dy);
-                    if !(0..g).contains(&x) || !(0..g).contains(&y) {
+                    if !(0..g).contains(&x) || !(0..h).contains(&y) {
                         continue;
                     }
                     let cell = (y * g + x) as usize;
@@ -216,13 +229,13 @@ impl MarsBelief {
 
     /// Adds each source's message change to the cells within the kernel, then refreshes them.
     fn spread(&mut self, deltas: &[(usize, LogMessage)]) {
-        let g = self.grid as i32;
+        let (g, h) = (self.grid as i32, self.rows as i32);
         let mut touched: Vec<usize> = Vec::new();
         for &(cell, delta) in deltas {
             let (cx, cy) = ((cell % self.grid) as i32, (cell / self.grid) as i32);
             for &(dx, dy, w) in self.kernel.offsets() {
                 let (x, y) = (cx + dx, cy + dy);
-                if !(0..g).contains(&x) || !(0..g).contains(&y) {
+                if !(0..g).contains(&x) || !(0..h).contains(&y) {
                     continue;
                 }
                 let t = (y * g + x) as usize;

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::geometry::Motion;
 use crate::belief::KernelConfig;
 use crate::plan::MctsConfig;
 
@@ -10,8 +11,10 @@ use crate::plan::MctsConfig;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MarsConfig {
-    /// Location cells along each side of the square map (32).
+    /// Location cells along x (32).
     pub grid_cells: usize,
+    /// Location cells along y (default: as many as along x, a square map).
+    pub grid_rows: Option<usize>,
     /// Side of a homogeneous region, in location cells (8: a 32x32 map has 16 regions).
     pub region_cells: usize,
     /// Rock cells along each side of a location cell (20: a 640x640 rock grid).
@@ -29,6 +32,12 @@ pub struct MarsConfig {
     pub camera_cost: u32,
     /// Cost of a UV action (8).
     pub uv_cost: u32,
+    /// The motion primitives (the simulation study's five: forward and turns of -90, -45, +45,
+    /// +90 degrees).
+    pub motions: Vec<Motion>,
+    /// Where the UV sensor reads: false for the robot's own cell (the simulation study), true for
+    /// the cell under the centre of the camera footprint (a lamp on the arm, as on the rover).
+    pub uv_reads_footprint: bool,
     /// The spatial kernel of the belief.
     pub kernel: KernelConfig,
     /// Observations sampled per action by the Greedy planner (20).
@@ -41,6 +50,7 @@ impl Default for MarsConfig {
     fn default() -> Self {
         Self {
             grid_cells: 32,
+            grid_rows: None,
             region_cells: 8,
             rock_cells_per_cell: 20,
             rock_density: 0.015,
@@ -49,6 +59,8 @@ impl Default for MarsConfig {
             camera_near_rock_cells: 10.0,
             camera_cost: 1,
             uv_cost: 8,
+            motions: Motion::ALL.to_vec(),
+            uv_reads_footprint: false,
             kernel: KernelConfig::default(),
             greedy_samples: 20,
             mcts: MctsConfig::default(),
@@ -67,6 +79,16 @@ pub struct ConfigError {
 }
 
 impl MarsConfig {
+    /// Location cells along y.
+    pub fn rows(&self) -> usize {
+        self.grid_rows.unwrap_or(self.grid_cells)
+    }
+
+    /// The number of location cells.
+    pub fn cells(&self) -> usize {
+        self.grid_cells * self.rows()
+    }
+
     /// Checks that every setting is usable.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |key, reason: &str| {
@@ -78,8 +100,14 @@ impl MarsConfig {
         if self.grid_cells == 0 || self.grid_cells > 4096 {
             return bad("grid_cells", "must be between 1 and 4096");
         }
-        if self.region_cells == 0 || self.region_cells > self.grid_cells {
-            return bad("region_cells", "must be between 1 and grid_cells");
+        if self.rows() == 0 || self.rows() > 4096 {
+            return bad("grid_rows", "must be between 1 and 4096");
+        }
+        if self.region_cells == 0 || self.region_cells > self.grid_cells.max(self.rows()) {
+            return bad("region_cells", "must be between 1 and the map size");
+        }
+        if self.motions.is_empty() || self.motions.len() > 8 {
+            return bad("motions", "give between one and eight motion primitives");
         }
         if self.rock_cells_per_cell == 0 || self.rock_cells_per_cell > 64 {
             return bad("rock_cells_per_cell", "must be between 1 and 64");

@@ -35,6 +35,8 @@ pub struct MarsSetting {
     pub kernel: SpatialKernel,
     /// `binomial_cdf[n][k] = P(K <= k)` for `K ~ Binomial(n, rock_density)`.
     binomial_cdf: Vec<Vec<f64>>,
+    /// Per `(cell, heading)`, a bit per configured motion that is allowed (all when absent).
+    motion_mask: Option<Vec<u8>>,
 }
 
 impl MarsSetting {
@@ -75,13 +77,52 @@ impl MarsSetting {
             footprints,
             kernel,
             binomial_cdf,
+            motion_mask: None,
         })
+    }
+
+    /// Removes motions the world forbids (obstacles, valuable rocks): `allowed(pose, motion)` is
+    /// asked once for every cell, heading and configured motion, and the answers are kept.
+    pub fn restrict_motions(&mut self, allowed: impl Fn(GridPose, Motion) -> bool) {
+        let (g, h) = (self.config.grid_cells as i32, self.config.rows() as i32);
+        let mut mask = vec![0u8; self.config.cells() * 8];
+        for y in 0..h {
+            for x in 0..g {
+                for heading in 0..8u8 {
+                    let pose = GridPose { x, y, heading };
+                    let bits = &mut mask[((y * g + x) as usize) * 8 + usize::from(heading)];
+                    for (i, &m) in self.config.motions.iter().enumerate() {
+                        if allowed(pose, m) {
+                            *bits |= 1 << i;
+                        }
+                    }
+                }
+            }
+        }
+        self.motion_mask = Some(mask);
+    }
+
+    /// The cell the UV sensor reads from `pose`.
+    pub fn uv_cell(&self, pose: GridPose) -> Option<usize> {
+        let (dx, dy) = if self.config.uv_reads_footprint {
+            self.footprints.centre_cell(pose.heading)
+        } else {
+            (0, 0)
+        };
+        let p = GridPose {
+            x: pose.x + dx,
+            y: pose.y + dy,
+            ..pose
+        };
+        self.on_map(p)
+            .then(|| (p.y * self.config.grid_cells as i32 + p.x) as usize)
     }
 
     /// A fresh belief for this setting.
     pub fn prior_belief(&self) -> MarsBelief {
         MarsBelief::new(
             self.config.grid_cells,
+            self.config.rows(),
             self.footprints.words,
             &self.model,
             self.kernel.clone(),
@@ -98,15 +139,23 @@ impl MarsSetting {
 
     /// True when the pose is on the map.
     pub fn on_map(&self, pose: GridPose) -> bool {
-        let g = self.config.grid_cells as i32;
-        (0..g).contains(&pose.x) && (0..g).contains(&pose.y)
+        let (g, h) = (self.config.grid_cells as i32, self.config.rows() as i32);
+        (0..g).contains(&pose.x) && (0..h).contains(&pose.y)
     }
 
     /// Appends the feasible actions from `pose` with `remaining` budget.
     pub fn feasible_actions(&self, pose: GridPose, remaining: u32, out: &mut Vec<MarsAction>) {
         out.clear();
-        for motion in Motion::ALL {
-            if !self.on_map(motion.apply(pose)) {
+        let allowed = match (&self.motion_mask, self.on_map(pose)) {
+            (Some(mask), true) => {
+                let cell = (pose.y * self.config.grid_cells as i32 + pose.x) as usize;
+                mask[cell * 8 + usize::from(pose.heading % 8)]
+            }
+            (Some(_), false) => 0,
+            (None, _) => u8::MAX,
+        };
+        for (i, &motion) in self.config.motions.iter().enumerate() {
+            if allowed & (1 << i) == 0 || !self.on_map(motion.apply(pose)) {
                 continue;
             }
             for sensor in [Sensor::Camera, Sensor::Uv] {
@@ -184,12 +233,15 @@ impl MarsDomain<'_> {
 
     fn simulate_camera(&self, sim: &mut MarsSim, rng: &mut PlanRng) {
         let setting = self.setting;
-        let g = setting.config.grid_cells as i32;
+        let (g, h) = (
+            setting.config.grid_cells as i32,
+            setting.config.rows() as i32,
+        );
         let w = setting.footprints.words;
         let pose = sim.pose;
         for fc in setting.footprints.of(pose.heading) {
             let (x, y) = (pose.x + fc.dx, pose.y + fc.dy);
-            if !(0..g).contains(&x) || !(0..g).contains(&y) {
+            if !(0..g).contains(&x) || !(0..h).contains(&y) {
                 continue;
             }
             let cell = (y * g + x) as usize;
@@ -224,8 +276,9 @@ impl MarsDomain<'_> {
 
     fn simulate_uv(&self, sim: &mut MarsSim, rng: &mut PlanRng) {
         let model = &self.setting.model;
-        let g = self.setting.config.grid_cells as i32;
-        let cell = (sim.pose.y * g + sim.pose.x) as usize;
+        let Some(cell) = self.setting.uv_cell(sim.pose) else {
+            return;
+        };
         self.touch(sim, cell, rng);
         let nb = model.nb;
         if sim.uv_stamp[cell] != sim.stamp {
@@ -264,7 +317,7 @@ impl InfoDomain for MarsDomain<'_> {
     type Sim = MarsSim;
 
     fn new_sim(&self) -> MarsSim {
-        let cells = self.setting.config.grid_cells.pow(2);
+        let cells = self.setting.config.cells();
         let w = self.setting.footprints.words;
         MarsSim {
             pose: self.pose,
@@ -320,6 +373,7 @@ impl InfoDomain for MarsDomain<'_> {
 
     fn gain(&self, sim: &mut MarsSim) -> f64 {
         let g = self.setting.config.grid_cells as i32;
+        let h = self.setting.config.rows() as i32;
         sim.target_round = sim.target_round.wrapping_add(1);
         if sim.target_round == 0 {
             sim.target_stamp.fill(0);
@@ -333,7 +387,7 @@ impl InfoDomain for MarsDomain<'_> {
             let (cx, cy) = ((cell as i32) % g, (cell as i32) / g);
             for &(dx, dy, w) in self.setting.kernel.offsets() {
                 let (x, y) = (cx + dx, cy + dy);
-                if !(0..g).contains(&x) || !(0..g).contains(&y) {
+                if !(0..g).contains(&x) || !(0..h).contains(&y) {
                     continue;
                 }
                 let t = (y * g + x) as usize;

@@ -57,9 +57,10 @@ pub fn study_map(setting: &MarsSetting, seed: u64, index: usize) -> (MarsWorld, 
     let mut rng = PlanRng::seed_from_u64(derive_seed(seed, &[1, index as u64]));
     let world = MarsWorld::generate(&setting.config, &setting.model, &mut rng);
     let g = setting.config.grid_cells as i32;
+    let h = setting.config.rows() as i32;
     let start = GridPose {
         x: rng.random_range(0..g),
-        y: rng.random_range(0..g),
+        y: rng.random_range(0..h),
         heading: rng.random_range(0..8),
     };
     (world, start)

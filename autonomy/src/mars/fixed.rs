@@ -49,12 +49,14 @@ impl Planner<MarsDomain<'_>> for FixedPlanner {
         for _ in 0..CYCLE.len() {
             let mut action = CYCLE[self.stage];
             self.stage = (self.stage + 1) % CYCLE.len();
-            if action.motion == Motion::Forward
-                && !domain.setting.on_map(action.motion.apply(domain.pose))
-            {
+            let mut feasible = Vec::new();
+            domain
+                .setting
+                .feasible_actions(domain.pose, domain.remaining, &mut feasible);
+            if action.motion == Motion::Forward && !feasible.contains(&action) {
                 action.motion = Motion::TurnLeft90;
             }
-            if domain.setting.cost(action) <= domain.remaining {
+            if feasible.contains(&action) {
                 return Some(action);
             }
         }

@@ -5,6 +5,8 @@
 //! cells ahead; the footprint is precomputed per heading as bit masks over the rock cells of each
 //! location cell it touches, so marking and counting seen rock cells is a few word operations.
 
+use serde::{Deserialize, Serialize};
+
 use super::config::MarsConfig;
 
 /// A robot pose on the location grid.
@@ -37,8 +39,9 @@ const HEADING_STEPS: [(i32, i32); 8] = [
     (1, -1),
 ];
 
-/// A motion primitive of the simulation study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// A motion primitive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Motion {
     /// One cell in the direction of the heading.
     Forward,
@@ -50,15 +53,28 @@ pub enum Motion {
     TurnLeft45,
     /// Turn 90 degrees counter-clockwise in place.
     TurnLeft90,
+    /// One cell diagonally, 45 degrees to the left of the heading, keeping the heading.
+    DiagonalLeft45,
+    /// One cell diagonally, 45 degrees to the right of the heading, keeping the heading.
+    DiagonalRight45,
 }
 
 impl Motion {
-    /// All motions, in a fixed order.
+    /// The five motions of the simulation study, in a fixed order.
     pub const ALL: [Motion; 5] = [
         Motion::Forward,
         Motion::TurnRight90,
         Motion::TurnRight45,
         Motion::TurnLeft45,
+        Motion::TurnLeft90,
+    ];
+
+    /// The five motions of the rover experiment (paper Sec. VI-D): forward, diagonals, rotations.
+    pub const ROVER: [Motion; 5] = [
+        Motion::Forward,
+        Motion::DiagonalRight45,
+        Motion::DiagonalLeft45,
+        Motion::TurnRight90,
         Motion::TurnLeft90,
     ];
 
@@ -77,7 +93,24 @@ impl Motion {
             Motion::TurnRight45 => turn(-1),
             Motion::TurnLeft45 => turn(1),
             Motion::TurnLeft90 => turn(2),
+            Motion::DiagonalLeft45 | Motion::DiagonalRight45 => {
+                let side = if self == Motion::DiagonalLeft45 { 1 } else { 7 };
+                let (dx, dy) = HEADING_STEPS[usize::from((pose.heading + side) % 8)];
+                GridPose {
+                    x: pose.x + dx,
+                    y: pose.y + dy,
+                    ..pose
+                }
+            }
         }
+    }
+
+    /// True for motions that change the robot's cell.
+    pub fn translates(self) -> bool {
+        matches!(
+            self,
+            Motion::Forward | Motion::DiagonalLeft45 | Motion::DiagonalRight45
+        )
     }
 
     /// A short name for logs and tables.
@@ -88,6 +121,8 @@ impl Motion {
             Motion::TurnRight45 => "turn-45",
             Motion::TurnLeft45 => "turn+45",
             Motion::TurnLeft90 => "turn+90",
+            Motion::DiagonalLeft45 => "diagonal+45",
+            Motion::DiagonalRight45 => "diagonal-45",
         }
     }
 }
@@ -127,6 +162,7 @@ pub struct Footprints {
     /// Words per location cell mask.
     pub words: usize,
     per_heading: Vec<Vec<FootprintCell>>,
+    centre: Vec<(i32, i32)>,
 }
 
 impl Footprints {
@@ -142,6 +178,18 @@ impl Footprints {
         let reach_rock = (far * far + half_width * half_width).sqrt();
         let reach = (reach_rock / f64::from(side)).ceil() as i32 + 1;
         let centre = f64::from(side) / 2.0;
+        let mid = (near + far) / 2.0;
+        let centre_cells = (0..8)
+            .map(|h| {
+                let theta = f64::from(h) * std::f64::consts::FRAC_PI_4;
+                let px = centre + mid * theta.cos();
+                let py = centre + mid * theta.sin();
+                (
+                    (px / f64::from(side)).floor() as i32,
+                    (py / f64::from(side)).floor() as i32,
+                )
+            })
+            .collect();
         let per_heading = (0..8)
             .map(|h| {
                 let theta = f64::from(h) * std::f64::consts::FRAC_PI_4;
@@ -172,7 +220,16 @@ impl Footprints {
                 cells
             })
             .collect();
-        Self { words, per_heading }
+        Self {
+            words,
+            per_heading,
+            centre: centre_cells,
+        }
+    }
+
+    /// The offset, in cells, of the cell under the centre of the footprint.
+    pub fn centre_cell(&self, heading: u8) -> (i32, i32) {
+        self.centre[usize::from(heading % 8)]
     }
 
     /// The footprint of a heading.

@@ -138,7 +138,9 @@ pub fn run_mission(
         let Some(action) = choice else { break };
         let cost = setting.cost(action);
         let next = action.motion.apply(pose);
-        if cost > remaining || !setting.on_map(next) {
+        let mut allowed = Vec::new();
+        setting.feasible_actions(pose, remaining, &mut allowed);
+        if !allowed.contains(&action) {
             // A planner proposing an infeasible action is a bug; refuse it rather than overspend.
             tracing::error!(?action, remaining, "planner proposed an infeasible action");
             break;
@@ -152,7 +154,9 @@ pub fn run_mission(
             }
             Sensor::Uv => {
                 uv_actions += 1;
-                world.observe_uv(pose, &setting.model, &mut noise)
+                setting
+                    .uv_cell(pose)
+                    .and_then(|cell| world.observe_uv(cell, &setting.model, &mut noise))
             }
         };
         if let Some(observation) = observation {

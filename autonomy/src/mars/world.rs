@@ -54,6 +54,7 @@ pub enum MarsObservation {
 #[derive(Debug, Clone)]
 pub struct MarsWorld {
     grid: usize,
+    rows: usize,
     words: usize,
     location: Vec<u8>,
     uv_material: Vec<u8>,
@@ -80,13 +81,15 @@ impl MarsWorld {
     /// `rock_density`, whose type is drawn from `R | L` and features from `F_k | R`.
     pub fn generate(config: &MarsConfig, model: &MarsModel, rng: &mut PlanRng) -> Self {
         let grid = config.grid_cells;
+        let rows = config.rows();
         let side = config.rock_cells_per_cell;
         let words = (side * side).div_ceil(64);
         let regions_per_side = grid.div_ceil(config.region_cells);
-        let region_type: Vec<u8> = (0..regions_per_side * regions_per_side)
+        let region_rows = rows.div_ceil(config.region_cells);
+        let region_type: Vec<u8> = (0..regions_per_side * region_rows)
             .map(|_| rng.random_range(0..LOCATION_TYPES) as u8)
             .collect();
-        let cells = grid * grid;
+        let cells = grid * rows;
         let mut location = Vec::with_capacity(cells);
         let mut uv_material = Vec::with_capacity(cells);
         let mut rock_masks = vec![0u64; cells * words];
@@ -125,6 +128,7 @@ impl MarsWorld {
         rock_start.push(rocks.len() as u32);
         Self {
             grid,
+            rows,
             words,
             location,
             uv_material,
@@ -134,9 +138,14 @@ impl MarsWorld {
         }
     }
 
-    /// Location cells along a side.
+    /// Location cells along x.
     pub fn grid(&self) -> usize {
         self.grid
+    }
+
+    /// Location cells along y.
+    pub fn rows(&self) -> usize {
+        self.rows
     }
 
     /// The true location type of every cell, row-major.
@@ -170,9 +179,9 @@ impl MarsWorld {
 
     /// The index of a cell, if it is on the map.
     pub fn cell_index(&self, x: i32, y: i32) -> Option<usize> {
-        let g = self.grid as i32;
+        let (g, h) = (self.grid as i32, self.rows as i32);
         (0..g).contains(&x).then_some(())?;
-        (0..g).contains(&y).then_some(())?;
+        (0..h).contains(&y).then_some(())?;
         Some((y * g + x) as usize)
     }
 
@@ -209,15 +218,14 @@ impl MarsWorld {
         MarsObservation::Camera { pose, rocks }
     }
 
-    /// Takes a UV reading of the robot's cell.
+    /// Takes a UV reading of a cell (`None` if the cell is off the map).
     pub fn observe_uv(
         &self,
-        pose: GridPose,
+        cell: usize,
         model: &MarsModel,
         rng: &mut PlanRng,
     ) -> Option<MarsObservation> {
-        let cell = self.cell_index(pose.x, pose.y)?;
-        let b = usize::from(self.uv_material[cell]);
+        let b = usize::from(*self.uv_material.get(cell)?);
         let reading = sample_index(
             rng,
             &model.reading_given_uv[b * model.nu..(b + 1) * model.nu],
