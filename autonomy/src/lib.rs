@@ -7,6 +7,7 @@
 pub mod belief;
 pub mod knowledge;
 pub mod mars;
+pub mod mission;
 pub mod mvp;
 pub mod occupancy;
 pub mod plan;

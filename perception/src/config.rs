@@ -88,6 +88,9 @@ impl Default for SlicConfig {
 pub struct ClassifyConfig {
     /// Side of the cells over which the illumination is estimated, pixels of the frame.
     pub illumination_cell_px: u32,
+    /// Standard deviation of the camera's noise, grey levels: removed from the texture, so that
+    /// dark surfaces do not look grainier than they are (0 leaves the texture as measured).
+    pub sensor_noise_std: f64,
     /// Canny hysteresis thresholds on the normalised intensity (bare ground at 128).
     pub canny_low: f64,
     /// The upper Canny threshold.
@@ -98,12 +101,11 @@ pub struct ClassifyConfig {
     /// A superpixel whose dissimilarity is at most this is ground; in between it is uncertain
     /// and its neighbours vote.
     pub ground_score_max: f64,
-    /// A superpixel darker than this fraction of the local ground intensity ...
+    /// A superpixel darker than ground whose dissimilarity in what a shadow does not change
+    /// (fine-grain texture and chromaticity) is at most this is shadow ...
+    pub shadow_score_max: f64,
+    /// ... when darker than this fraction of ground's normalised intensity (ground otherwise).
     pub shadow_intensity_max: f64,
-    /// ... whose chromaticity is within this many robust z-scores of ground's ...
-    pub shadow_chroma_z_max: f64,
-    /// ... and whose texture is within this many robust z-scores of ground's, is shadow.
-    pub shadow_texture_z_max: f64,
     /// Rounds of neighbourhood voting for uncertain superpixels (left-overs become ground).
     pub vote_rounds: u32,
 }
@@ -112,13 +114,13 @@ impl Default for ClassifyConfig {
     fn default() -> Self {
         Self {
             illumination_cell_px: 80,
+            sensor_noise_std: 3.0,
             canny_low: 30.0,
             canny_high: 60.0,
             rock_score_min: 6.0,
             ground_score_max: 3.5,
-            shadow_intensity_max: 0.8,
-            shadow_chroma_z_max: 4.0,
-            shadow_texture_z_max: 3.0,
+            shadow_score_max: 3.5,
+            shadow_intensity_max: 0.85,
             vote_rounds: 3,
         }
     }
@@ -130,11 +132,20 @@ impl Default for ClassifyConfig {
 pub struct RockConfig {
     /// Smallest rock reported, pixels of the frame.
     pub min_area_px: u32,
+    /// Standard deviation of the Gaussian that smooths rock outlines, pixels of the frame.
+    pub outline_smoothing_px: f64,
+    /// Rec. 601 luma of the bare ground's albedo, 0 to 1: a rock's colour is its brightness
+    /// relative to the ground around it times this (the Mars Lab's sand is about 0.48).
+    pub ground_albedo: f64,
 }
 
 impl Default for RockConfig {
     fn default() -> Self {
-        Self { min_area_px: 200 }
+        Self {
+            min_area_px: 200,
+            outline_smoothing_px: 5.0,
+            ground_albedo: 0.48,
+        }
     }
 }
 
@@ -146,16 +157,16 @@ pub struct FeatureThresholds {
     pub circularity: LevelThresholds,
     /// Area on the ground, square metres.
     pub size_m2: LevelThresholds,
-    /// Red chromaticity `R / (R + G + B)` (1/3 for grey).
+    /// Brightness, the Rec. 601 luma of the albedo (0 black, 1 white).
     pub colour: LevelThresholds,
 }
 
 impl Default for FeatureThresholds {
     fn default() -> Self {
         Self {
-            circularity: LevelThresholds::new(0.65, 0.8),
-            size_m2: LevelThresholds::new(0.001, 0.004),
-            colour: LevelThresholds::new(0.39, 0.43),
+            circularity: LevelThresholds::new(0.72, 0.84),
+            size_m2: LevelThresholds::new(3.0e-4, 8.0e-4),
+            colour: LevelThresholds::new(0.38, 0.52),
         }
     }
 }
@@ -239,13 +250,18 @@ impl PerceptionConfig {
                 format!("{} is below 8", c.illumination_cell_px),
             ));
         }
+        if !(c.sensor_noise_std.is_finite() && (0.0..=64.0).contains(&c.sensor_noise_std)) {
+            return Err(invalid(
+                "classify.sensor_noise_std",
+                format!("{} is outside 0..=64", c.sensor_noise_std),
+            ));
+        }
         positive("classify.canny_low", c.canny_low)?;
         positive("classify.canny_high", c.canny_high)?;
         positive("classify.rock_score_min", c.rock_score_min)?;
         positive("classify.ground_score_max", c.ground_score_max)?;
+        positive("classify.shadow_score_max", c.shadow_score_max)?;
         positive("classify.shadow_intensity_max", c.shadow_intensity_max)?;
-        positive("classify.shadow_chroma_z_max", c.shadow_chroma_z_max)?;
-        positive("classify.shadow_texture_z_max", c.shadow_texture_z_max)?;
         if c.ground_score_max > c.rock_score_min {
             return Err(invalid(
                 "classify.ground_score_max",
@@ -261,9 +277,23 @@ impl PerceptionConfig {
                 format!("{} is above canny_high {}", c.canny_low, c.canny_high),
             ));
         }
+        if !(self.rocks.outline_smoothing_px.is_finite()
+            && (0.0..=50.0).contains(&self.rocks.outline_smoothing_px))
+        {
+            return Err(invalid(
+                "rocks.outline_smoothing_px",
+                format!("{} is outside 0..=50", self.rocks.outline_smoothing_px),
+            ));
+        }
+        let albedo = self.rocks.ground_albedo;
+        if !(albedo.is_finite() && albedo > 0.0 && albedo <= 1.0) {
+            return Err(invalid(
+                "rocks.ground_albedo",
+                format!("{albedo} is outside (0, 1]"),
+            ));
+        }
         let f = &self.feature_thresholds;
-        f.circularity
-            .validate("feature_thresholds.circularity")?;
+        f.circularity.validate("feature_thresholds.circularity")?;
         f.size_m2.validate("feature_thresholds.size_m2")?;
         f.colour.validate("feature_thresholds.colour")?;
         self.uv_thresholds.validate("uv_thresholds")?;

@@ -1,11 +1,10 @@
 //! Adaptive normalisation and the per-superpixel descriptors compared with bare ground.
 //!
-//! Lighting is removed first: the illumination of every cell of a coarse grid is the median
-//! brightness of the superpixels around it (rocks and shadows are a minority there, so the
-//! median follows the ground), and each pixel is divided by the grid interpolated bilinearly.
-//! Bare ground then has a normalised intensity near 1 anywhere in any frame, whatever the sun,
-//! the lamp's fall-off or the exposure; shadows stay darker, because they are smaller than the
-//! median's window. The descriptors are computed on the normalised image.
+//! Lighting is removed first: the log-brightness of the superpixels is fitted with a smooth
+//! surface that ignores outliers (rocks and shadows are a minority and get no weight), and each
+//! pixel is divided by it. Bare ground then has a normalised intensity near 1 anywhere in any
+//! frame, whatever the sun, the lamp's fall-off or the exposure; shadows stay darker, because
+//! they are outliers of the fit. The descriptors are computed on the normalised image.
 
 use opencv::core::{Mat, Size, BORDER_DEFAULT, CV_32F};
 use opencv::imgproc;
@@ -15,19 +14,21 @@ use crate::config::ClassifyConfig;
 use crate::error::{CvContext as _, PerceptionError};
 use crate::superpixel::Superpixels;
 
-/// Bins of the normalised-intensity histogram, over `[0, 2)` (bare ground near the middle).
-pub(crate) const BINS: usize = 16;
+/// Bins of the relative-intensity histogram.
+pub const BINS: usize = 16;
 
 /// What one superpixel looks like after normalisation.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct SpStats {
+pub struct SpStats {
     /// Pixels.
     pub count: u32,
     /// Centroid, working-image pixels (pixel centres at integers).
     pub centroid: (f32, f32),
-    /// Mean normalised intensity (bare ground near 1).
+    /// Mean normalised intensity, the Rec. 601 luma over the illumination (bare ground near 1).
     pub intensity: f32,
-    /// Coefficient of variation of the normalised intensity: the texture.
+    /// Fine-grain intensity variation: the root mean square of the normalised intensity minus
+    /// its 5x5 mean, less the camera's noise, over the superpixel's mean (sand is grainy, rock
+    /// smoother; a shadow scales both terms alike and keeps it).
     pub texture: f32,
     /// Fraction of pixels on a Canny edge.
     pub edges: f32,
@@ -35,21 +36,29 @@ pub(crate) struct SpStats {
     pub lab: [f32; 3],
     /// Mean red and green chromaticity of the raw image (independent of the illumination).
     pub chroma: [f32; 2],
-    /// Normalised histogram of the normalised intensity.
+    /// Normalised histogram of the intensity relative to the superpixel's mean, over
+    /// `[0.7, 1.3)`: the shape of its texture.
     pub hist: [f32; BINS],
 }
 
 /// The descriptors of every superpixel and which superpixels touch.
 #[derive(Debug, Clone)]
-pub(crate) struct Descriptors {
+pub struct Descriptors {
     /// One entry per superpixel label.
     pub stats: Vec<SpStats>,
     /// For each superpixel, its neighbours and the length of the shared boundary, pixels.
     pub adjacency: Vec<Vec<(u32, u32)>>,
+    /// Per working-image pixel, the factor that normalises its luma (`1 / illumination`).
+    pub gain: Vec<f32>,
+}
+
+/// Rec. 601 luma of a BGR pixel.
+pub fn luma(bgr: &[u8]) -> f32 {
+    0.114 * f32::from(bgr[0]) + 0.587 * f32::from(bgr[1]) + 0.299 * f32::from(bgr[2])
 }
 
 /// Computes the descriptors of the superpixels of a BGR working image.
-pub(crate) fn describe(
+pub fn describe(
     bgr: &[u8],
     sp: &Superpixels,
     config: &ClassifyConfig,
@@ -57,10 +66,7 @@ pub(crate) fn describe(
 ) -> Result<Descriptors, PerceptionError> {
     let (w, h) = (sp.width, sp.height);
     let k = sp.count;
-    let grey: Vec<f32> = bgr
-        .chunks_exact(3)
-        .map(|p| (f32::from(p[0]) + f32::from(p[1]) + f32::from(p[2])) / 3.0)
-        .collect();
+    let grey: Vec<f32> = bgr.chunks_exact(3).map(luma).collect();
     // Pass 1: mean brightness and centroid of each superpixel.
     let mut count = vec![0u32; k];
     let mut sum_grey = vec![0.0f64; k];
@@ -102,6 +108,8 @@ pub(crate) fn describe(
     let edges = canny(&norm_grey, w, h, config)?;
     let lab = to_lab(&norm_bgr, w, h)?;
 
+    let local = box5(&norm, w, h)?;
+
     // Pass 2: the descriptors and the adjacency.
     let mut acc = vec![Accum::default(); k];
     let mut adjacency: Vec<Vec<(u32, u32)>> = vec![Vec::new(); k];
@@ -111,9 +119,10 @@ pub(crate) fn describe(
             let l = sp.labels[i];
             let a = &mut acc[l as usize];
             let n = f64::from(norm[i]);
+            let fine = n - f64::from(local[i]);
             a.sum += n;
-            a.sum2 += n * n;
-            a.hist[((norm[i] * (BINS as f32 / 2.0)) as usize).min(BINS - 1)] += 1;
+            a.fine2 += fine * fine;
+            a.gain2 += f64::from(gain[i]) * f64::from(gain[i]);
             a.edges += u32::from(edges[i] != 0);
             for c in 0..3 {
                 a.lab[c] += f64::from(lab[i * 3 + c]);
@@ -127,16 +136,45 @@ pub(crate) fn describe(
             }
         }
     }
-    let stats = (0..k)
-        .map(|l| acc[l].finish(count[l], centroid[l]))
+    // Pass 3: the histogram of intensity relative to the superpixel's mean (its texture,
+    // independent of how brightly it is lit).
+    let inv_mean: Vec<f32> = (0..k)
+        .map(|l| {
+            let m = acc[l].sum / f64::from(count[l].max(1));
+            if m > 1e-6 {
+                (1.0 / m) as f32
+            } else {
+                0.0
+            }
+        })
         .collect();
-    Ok(Descriptors { stats, adjacency })
+    for (&l, &n) in sp.labels.iter().zip(&norm) {
+        let r = n * inv_mean[l as usize];
+        let bin = ((r - HIST_LOW) / HIST_WIDTH * BINS as f32).clamp(0.0, (BINS - 1) as f32);
+        acc[l as usize].hist[bin as usize] += 1;
+    }
+    // White sensor noise of standard deviation s adds 0.96 s^2 (the variance gain of x minus its
+    // 5x5 mean) to the fine-grain variance, in normalised units times the gain squared.
+    let noise2 = 0.96 * config.sensor_noise_std * config.sensor_noise_std;
+    let stats = (0..k)
+        .map(|l| acc[l].finish(count[l], centroid[l], noise2))
+        .collect();
+    Ok(Descriptors {
+        stats,
+        adjacency,
+        gain,
+    })
 }
+
+/// The relative-intensity histogram spans `[HIST_LOW, HIST_LOW + HIST_WIDTH)` of the mean.
+const HIST_LOW: f32 = 0.7;
+const HIST_WIDTH: f32 = 0.6;
 
 #[derive(Debug, Clone, Default)]
 struct Accum {
     sum: f64,
-    sum2: f64,
+    fine2: f64,
+    gain2: f64,
     hist: [u32; BINS],
     edges: u32,
     lab: [f64; 3],
@@ -144,11 +182,15 @@ struct Accum {
 }
 
 impl Accum {
-    fn finish(&self, count: u32, centroid: (f32, f32)) -> SpStats {
+    fn finish(&self, count: u32, centroid: (f32, f32), noise2: f64) -> SpStats {
         let n = f64::from(count.max(1));
         let mean = self.sum / n;
-        let var = (self.sum2 / n - mean * mean).max(0.0);
-        let texture = if mean > 1e-6 { var.sqrt() / mean } else { 0.0 };
+        let fine2 = (self.fine2 / n - noise2 * self.gain2 / n).max(0.0);
+        let texture = if mean > 1e-6 {
+            fine2.sqrt() / mean
+        } else {
+            0.0
+        };
         let total = self.bgr[0] + self.bgr[1] + self.bgr[2];
         let chroma = if total > 0.0 {
             [(self.bgr[2] / total) as f32, (self.bgr[1] / total) as f32]
@@ -172,6 +214,21 @@ impl Accum {
     }
 }
 
+/// The 5x5 box mean of a float image (borders replicated).
+fn box5(image: &[f32], w: usize, h: usize) -> Result<Vec<f32>, PerceptionError> {
+    let src = Mat::new_rows_cols_with_data::<f32>(h as i32, w as i32, image).cv("box filter")?;
+    let mut out = Mat::default();
+    imgproc::blur(
+        &src,
+        &mut out,
+        Size::new(5, 5),
+        opencv::core::Point::new(-1, -1),
+        opencv::core::BORDER_REPLICATE,
+    )
+    .cv("box filter")?;
+    Ok(out.data_typed::<f32>().cv("box filter")?.to_vec())
+}
+
 fn touch(adjacency: &mut [Vec<(u32, u32)>], a: u32, b: u32) {
     for (from, to) in [(a, b), (b, a)] {
         let list = &mut adjacency[from as usize];
@@ -182,8 +239,13 @@ fn touch(adjacency: &mut [Vec<(u32, u32)>], a: u32, b: u32) {
     }
 }
 
-/// The per-pixel gain `1 / illumination`, from the median brightness of the superpixels around
-/// each cell of a coarse grid, interpolated bilinearly.
+/// The per-pixel gain `1 / illumination`.
+///
+/// The log-brightness of the superpixels is fitted with a quadratic surface by iteratively
+/// re-weighted least squares (Tukey's biweight, so rocks and shadows get no weight), which
+/// follows gradients and vignetting without the bias a windowed median has near the borders;
+/// the median residual of each cell of a coarse grid (over its 3x3 neighbourhood) then adds
+/// what a quadratic cannot follow, such as a lamp's spot.
 fn gain_image(
     mean_grey: &[f32],
     centroid: &[(f32, f32)],
@@ -192,21 +254,30 @@ fn gain_image(
     config: &ClassifyConfig,
     downscale: u32,
 ) -> Result<Vec<f32>, PerceptionError> {
+    let (sx, sy) = (2.0 / w as f64, 2.0 / h as f64);
+    let points: Vec<(f64, f64, f64)> = mean_grey
+        .iter()
+        .zip(centroid)
+        .map(|(&m, &(cx, cy))| {
+            (
+                f64::from(cx) * sx - 1.0,
+                f64::from(cy) * sy - 1.0,
+                f64::from(m.max(1.0)).ln(),
+            )
+        })
+        .collect();
+    let surface = robust_quadratic(&points);
     let cell = (config.illumination_cell_px as f32 / downscale.max(1) as f32).max(4.0);
     let gx = ((w as f32 / cell).round() as usize).max(1);
     let gy = ((h as f32 / cell).round() as usize).max(1);
     let (cw, ch) = (w as f32 / gx as f32, h as f32 / gy as f32);
     let mut members: Vec<Vec<f32>> = vec![Vec::new(); gx * gy];
-    let mut all: Vec<f32> = Vec::with_capacity(mean_grey.len());
-    for (&m, &(cx, cy)) in mean_grey.iter().zip(centroid) {
-        let v = m.max(1.0).ln();
+    for (&(cx, cy), &(x, y, v)) in centroid.iter().zip(&points) {
         let i = ((cx / cw) as usize).min(gx - 1);
         let j = ((cy / ch) as usize).min(gy - 1);
-        members[j * gx + i].push(v);
-        all.push(v);
+        members[j * gx + i].push((v - surface.at(x, y)) as f32);
     }
-    let global = median(&mut all).unwrap_or(0.0);
-    let mut grid = vec![0f32; gx * gy];
+    let mut residual = vec![0f32; gx * gy];
     let mut window: Vec<f32> = Vec::new();
     for j in 0..gy {
         for i in 0..gx {
@@ -216,12 +287,25 @@ fn gain_image(
                     window.extend_from_slice(&members[jj * gx + ii]);
                 }
             }
-            let log_illum = median(&mut window).unwrap_or(global);
-            grid[j * gx + i] = (-log_illum).exp();
+            residual[j * gx + i] = median(&mut window).unwrap_or(0.0);
         }
     }
-    let small = Mat::new_rows_cols_with_data::<f32>(gy as i32, gx as i32, &grid)
-        .cv("illumination grid")?;
+    // The gain on a grid of 4-pixel cells, interpolated to every pixel.
+    let fx = w.div_ceil(4);
+    let fy = h.div_ceil(4);
+    let mut fine = vec![0f32; fx * fy];
+    for j in 0..fy {
+        for i in 0..fx {
+            let px = ((i as f32 + 0.5) * w as f32 / fx as f32 - 0.5).max(0.0);
+            let py = ((j as f32 + 0.5) * h as f32 / fy as f32 - 0.5).max(0.0);
+            let r = bilinear(&residual, gx, gy, px / cw - 0.5, py / ch - 0.5);
+            let log_illum =
+                surface.at(f64::from(px) * sx - 1.0, f64::from(py) * sy - 1.0) + f64::from(r);
+            fine[j * fx + i] = (-log_illum).exp() as f32;
+        }
+    }
+    let small =
+        Mat::new_rows_cols_with_data::<f32>(fy as i32, fx as i32, &fine).cv("illumination grid")?;
     let mut full = Mat::default();
     imgproc::resize(
         &small,
@@ -241,6 +325,100 @@ fn gain_image(
     Ok(full.data_typed::<f32>().cv("illumination data")?.to_vec())
 }
 
+/// Bilinear interpolation in a row-major grid at fractional cell coordinates (clamped).
+fn bilinear(grid: &[f32], gx: usize, gy: usize, x: f32, y: f32) -> f32 {
+    let x = x.clamp(0.0, (gx - 1) as f32);
+    let y = y.clamp(0.0, (gy - 1) as f32);
+    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(gx - 1), (y0 + 1).min(gy - 1));
+    let (tx, ty) = (x - x0 as f32, y - y0 as f32);
+    let top = grid[y0 * gx + x0] * (1.0 - tx) + grid[y0 * gx + x1] * tx;
+    let bottom = grid[y1 * gx + x0] * (1.0 - tx) + grid[y1 * gx + x1] * tx;
+    top * (1.0 - ty) + bottom * ty
+}
+
+/// `c0 + c1 x + c2 y + c3 x^2 + c4 x y + c5 y^2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Quadratic([f64; 6]);
+
+impl Quadratic {
+    fn at(&self, x: f64, y: f64) -> f64 {
+        let c = &self.0;
+        c[0] + c[1] * x + c[2] * y + c[3] * x * x + c[4] * x * y + c[5] * y * y
+    }
+}
+
+fn terms(x: f64, y: f64) -> [f64; 6] {
+    [1.0, x, y, x * x, x * y, y * y]
+}
+
+/// A quadratic surface through `(x, y, value)` points, robust to a minority of outliers.
+fn robust_quadratic(points: &[(f64, f64, f64)]) -> Quadratic {
+    let mut values: Vec<f32> = points.iter().map(|p| p.2 as f32).collect();
+    let level = f64::from(median(&mut values).unwrap_or(0.0));
+    let mut fit = Quadratic([level, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    if points.len() < 12 {
+        return fit;
+    }
+    let mut residuals: Vec<f32> = Vec::with_capacity(points.len());
+    for _ in 0..6 {
+        residuals.clear();
+        residuals.extend(
+            points
+                .iter()
+                .map(|&(x, y, v)| (v - fit.at(x, y)).abs() as f32),
+        );
+        let scale = (1.4826 * f64::from(median(&mut residuals).unwrap_or(0.0))).max(0.01);
+        let cutoff = 4.685 * scale;
+        let mut ata = [[0.0f64; 6]; 6];
+        let mut atb = [0.0f64; 6];
+        for &(x, y, v) in points {
+            let r = (v - fit.at(x, y)) / cutoff;
+            if r.abs() >= 1.0 {
+                continue;
+            }
+            let weight = (1.0 - r * r) * (1.0 - r * r);
+            let t = terms(x, y);
+            for a in 0..6 {
+                atb[a] += weight * t[a] * v;
+                for b in 0..6 {
+                    ata[a][b] += weight * t[a] * t[b];
+                }
+            }
+        }
+        match solve6(ata, atb) {
+            Some(c) => fit = Quadratic(c),
+            None => break,
+        }
+    }
+    fit
+}
+
+/// Solves a 6x6 linear system by Gaussian elimination with partial pivoting.
+fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
+    for col in 0..6 {
+        let pivot = (col..6).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col].abs() < 1e-9 {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..6 {
+            let f = a[row][col] / a[col][col];
+            for k in col..6 {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0f64; 6];
+    for row in (0..6).rev() {
+        let s: f64 = (row + 1..6).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - s) / a[row][row];
+    }
+    Some(x)
+}
+
 /// The median of a slice (reordered in place); `None` when empty.
 pub(crate) fn median(values: &mut [f32]) -> Option<f32> {
     if values.is_empty() {
@@ -251,7 +429,12 @@ pub(crate) fn median(values: &mut [f32]) -> Option<f32> {
     Some(*m)
 }
 
-fn canny(grey: &[u8], w: usize, h: usize, config: &ClassifyConfig) -> Result<Vec<u8>, PerceptionError> {
+fn canny(
+    grey: &[u8],
+    w: usize,
+    h: usize,
+    config: &ClassifyConfig,
+) -> Result<Vec<u8>, PerceptionError> {
     let src = Mat::new_rows_cols_with_data::<u8>(h as i32, w as i32, grey).cv("Canny input")?;
     let mut blurred = Mat::default();
     imgproc::gaussian_blur(

@@ -2,3 +2,44 @@
 //! knowledge network consumes, namely rock instances with discretised features (circularity, size,
 //! colour) from SLIC superpixel segmentation, and a discretised UV level from UV-lit frames. It
 //! depends only on `hal` for the frame type and never prints; callers receive values and errors.
+
+mod classify;
+mod config;
+mod descriptors;
+mod error;
+mod eval;
+mod levels;
+mod overlay;
+mod raster;
+mod rocks;
+mod segmenter;
+mod superpixel;
+mod uv;
+
+pub use classify::SuperpixelClass;
+pub use config::{
+    ClassifyConfig, FeatureThresholds, PerceptionConfig, RockConfig, SlicAlgorithm, SlicConfig,
+    SuperpixelBackend,
+};
+pub use error::PerceptionError;
+pub use eval::{
+    camera_for, evaluate, score_frame, score_image, segmenter_for, summarise, truth_rocks,
+    EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock, LabelledSet, RockLabels,
+    TruthRock,
+};
+pub use levels::{Level, LevelThresholds};
+pub use overlay::{mask_frame, render_overlay};
+pub use raster::{read_frame, write_png};
+pub use rocks::{rock_ground_positions, FeatureLevels, PixelBox, RockDetection, RockFeatures};
+pub use segmenter::{RockSegmenter, Segmentation};
+pub use superpixel::Superpixels;
+pub use uv::{uv_level, UvReading};
+
+// The hal types of this crate's signatures, so that callers need not depend on hal themselves.
+pub use hal::{CameraModel, Frame, PixelEncoding, Pose2};
+
+#[doc(hidden)]
+pub mod dev {
+    pub use crate::classify::*;
+    pub use crate::descriptors::*;
+}

@@ -87,10 +87,15 @@ pub(crate) fn mat_to_frame(mat: &Mat, stamp_s: f64) -> Result<Frame, PerceptionE
         mat.copy_to(&mut copy).cv("image copy")?;
         copy.data_bytes().cv("image data")?.to_vec()
     };
-    Frame::new(stamp_s, mat.cols() as u32, mat.rows() as u32, encoding, data).map_err(|e| {
-        PerceptionError::InvalidFrame {
-            detail: e.to_string(),
-        }
+    Frame::new(
+        stamp_s,
+        mat.cols() as u32,
+        mat.rows() as u32,
+        encoding,
+        data,
+    )
+    .map_err(|e| PerceptionError::InvalidFrame {
+        detail: e.to_string(),
     })
 }
 
@@ -144,8 +149,8 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<(), PerceptionError> {
     let params = Vector::<i32>::new();
     match frame.encoding {
         PixelEncoding::Mono8 => {
-            let view = Mat::new_rows_cols_with_bytes::<u8>(rows, cols, &frame.data)
-                .cv("frame view")?;
+            let view =
+                Mat::new_rows_cols_with_bytes::<u8>(rows, cols, &frame.data).cv("frame view")?;
             opencv::imgcodecs::imencode(".png", &view, &mut out, &params).cv("PNG encoding")?;
         }
         _ => {

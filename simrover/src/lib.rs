@@ -1,3 +1,42 @@
 //! The simulated Mars Lab: implements the `hal` traits with rigid-body physics, a rendered
 //! top-down arm camera, a UV lamp and noisy localisation, so that the whole stack above the HAL
 //! runs and is tested without hardware, deterministically from a seed.
+//!
+//! [`MarsLab::new`] lays out a 20 m x 7 m arena (walls, support structures, large rocks as
+//! rapier2d colliders; desert, volcanic and riverbed regions; UV powder patches; about 5,600
+//! rocks a few centimetres across on a 2 cm grid) from a [`SimConfig`] and a seed, and is a
+//! `hal::Rover`. The arm camera sees 640 x 480 pixels at 0.5 mm per pixel, a 0.32 m (left-right) x
+//! 0.24 m (forward) patch centred 0.5 m ahead of the rover centre. Ground truth for evaluation:
+//! [`MarsLab::true_pose`], [`MarsLab::collisions`], [`MarsLab::rocks`],
+//! [`MarsLab::location_grid`], [`MarsLab::powder_at`], [`MarsLab::occupancy`] (the a-priori map
+//! the robot is given) and [`MarsLab::last_frame_truth`] per frame. `continuum sim snapshot`
+//! draws it all.
+
+mod config;
+mod error;
+mod geom;
+mod kinds;
+mod lab;
+mod map;
+mod physics;
+mod random;
+mod render;
+mod rocks;
+mod texture;
+mod world;
+
+pub use config::{
+    ArenaConfig, CameraConfig, FaultConfig, FeatureThresholds, KindModel, KindTable, KindWeights,
+    LightingConfig, LocalizationConfig, LocationModel, LocationTable, ObstacleConfig,
+    PhysicsConfig, PowderConfig, RegionConfig, RockConfig, RoverConfig, SimConfig, SlipConfig,
+    SupportConfig, UvConfig,
+};
+pub use error::SimError;
+pub use kinds::{Level, LocationType, RockKind};
+pub use lab::{MarsLab, SimStats};
+pub use map::{
+    footprint_colour, location_colour, obstacle_colour, rock_colour, world_to_map_px, POWDER_COLOUR,
+};
+pub use render::{FrameTruth, VisibleRock, OBSTACLE_LABEL};
+pub use rocks::{Rock, RockFeatures, RockId, RockLevels};
+pub use world::{LocationGrid, Obstacle, ObstacleKind, PowderSample};

@@ -26,6 +26,8 @@ pub enum ExperimentCommand {
     Mars(MarsArgs),
     /// The MVP study: learning P(water | terrain) online (paper Sec. VII, Tables IV to VII).
     Mvp(MvpArgs),
+    /// The rover experiment in the simulated Mars Lab (paper Table III).
+    Marslab(super::mission::MarsLabArgs),
 }
 
 #[derive(Debug, Args)]
@@ -100,6 +102,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<(), Failure> {
     match cmd {
         ExperimentCommand::Mars(args) => mars(&args),
         ExperimentCommand::Mvp(args) => mvp(&args),
+        ExperimentCommand::Marslab(args) => super::mission::marslab(&args),
     }
 }
 

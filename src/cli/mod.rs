@@ -2,6 +2,8 @@
 
 mod bn;
 mod experiment;
+mod mission;
+mod sim;
 
 use clap::{Parser, Subcommand};
 
@@ -59,6 +61,11 @@ enum Command {
     /// The paper's studies: run them and write tables, CSV and plots.
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
+    /// The simulated Mars Lab: look at the world and the arm camera.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
+    /// One closed-loop mission of the simulated rover in the Mars Lab: plan, drive, look, learn.
+    Mission(mission::MissionArgs),
 }
 
 /// Runs the parsed command.
@@ -66,5 +73,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Bn(cmd) => bn::run(cmd),
         Command::Experiment(cmd) => experiment::run(cmd),
+        Command::Sim(cmd) => sim::run(cmd),
+        Command::Mission(args) => mission::mission(&args),
     }
 }

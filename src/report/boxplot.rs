@@ -21,7 +21,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 /// Size of the PNG, in pixels.
 const SIZE_PX: (u32, u32) = (1000, 600);
 /// Family name under which the embedded font is registered; plotters' `FontFamily::SansSerif`.
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// DejaVu Sans, shipped with its licence in `assets/fonts/LICENSE-DejaVu.txt`, so plots look the
 /// same on every machine and need no system fonts.
 const DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -85,7 +85,7 @@ pub fn box_plot_png(
 }
 
 /// Registers the embedded font with plotters, once per process.
-fn ensure_font() -> anyhow::Result<()> {
+pub(crate) fn ensure_font() -> anyhow::Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let registered =
         *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, DEJAVU_SANS).is_ok());

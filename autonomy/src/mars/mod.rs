@@ -22,5 +22,5 @@ pub use experiment::{
 pub use fixed::FixedPlanner;
 pub use geometry::{Footprints, GridPose, MarsAction, Motion, Sensor};
 pub use mission::{run_mission, MarsPolicy, MissionOutcome, PolicyKind};
-pub use model::{MarsModel, MarsModelError, LOCATION_TYPES};
+pub use model::{MarsModel, MarsModelError, LOCATION_TYPES, MAX_FEATURES};
 pub use world::{MarsObservation, MarsWorld, Rock, RockSighting};

@@ -5,7 +5,9 @@ mod opencv_slic;
 mod rust_slic;
 
 use crate::config::{SlicConfig, SuperpixelBackend};
-use crate::error::PerceptionError;
+use opencv::prelude::*;
+
+use crate::error::{CvContext as _, PerceptionError};
 
 /// A label per pixel of the working image, row-major, labels in `0..count`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -71,8 +73,7 @@ pub fn compute(
     match config.backend {
         SuperpixelBackend::OpenCv => opencv_slic::compute(lab, width, height, config),
         SuperpixelBackend::Rust => {
-            use opencv::prelude::MatTraitConst as _;
-            let bytes = crate::error::CvContext::cv(lab.data_bytes(), "Lab image data")?;
+            let bytes = lab.data_bytes().cv("Lab image data")?;
             Ok(rust_slic::compute(bytes, width, height, config))
         }
     }

@@ -22,10 +22,15 @@ pub(super) fn compute(
         SlicAlgorithm::Slico => ximgproc::SLICO,
         SlicAlgorithm::Mslic => ximgproc::MSLIC,
     };
-    let mut slic =
-        ximgproc::create_superpixel_slic(lab, algorithm, config.region_size_px as i32, config.ruler)
-            .cv("SLIC set-up")?;
-    slic.iterate(config.iterations as i32).cv("SLIC iterations")?;
+    let mut slic = ximgproc::create_superpixel_slic(
+        lab,
+        algorithm,
+        config.region_size_px as i32,
+        config.ruler,
+    )
+    .cv("SLIC set-up")?;
+    slic.iterate(config.iterations as i32)
+        .cv("SLIC iterations")?;
     slic.enforce_label_connectivity(MIN_ELEMENT_PERCENT)
         .cv("SLIC connectivity")?;
     let mut labels = Mat::default();

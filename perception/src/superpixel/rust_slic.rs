@@ -20,25 +20,32 @@ struct Centre {
     y: f32,
 }
 
-fn colour_distance2(p: &[f32; 3], c: &Centre) -> f32 {
-    let dl = p[0] - c.l;
-    let da = p[1] - c.a;
-    let db = p[2] - c.b;
-    dl * dl + da * da + db * db
+/// The image as three planes (structure of arrays, so the inner loops vectorise).
+struct Planes {
+    l: Vec<f32>,
+    a: Vec<f32>,
+    b: Vec<f32>,
 }
 
 /// Superpixels of a row-major Lab image of 3 bytes per pixel.
 pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConfig) -> Superpixels {
-    let pixels: Vec<[f32; 3]> = lab
-        .chunks_exact(3)
-        .map(|p| [f32::from(p[0]), f32::from(p[1]), f32::from(p[2])])
-        .collect();
+    let n = width * height;
+    let mut planes = Planes {
+        l: Vec::with_capacity(n),
+        a: Vec::with_capacity(n),
+        b: Vec::with_capacity(n),
+    };
+    for p in lab.chunks_exact(3) {
+        planes.l.push(f32::from(p[0]));
+        planes.a.push(f32::from(p[1]));
+        planes.b.push(f32::from(p[2]));
+    }
     let region = config.region_size_px.max(1) as f32;
     let nx = ((width as f32 / region).round() as usize).max(1);
     let ny = ((height as f32 / region).round() as usize).max(1);
     let step_x = width as f32 / nx as f32;
     let step_y = height as f32 / ny as f32;
-    let mut centres = seeds(&pixels, width, height, nx, ny, step_x, step_y);
+    let mut centres = seeds(&planes, width, height, nx, ny, step_x, step_y);
     let k = centres.len();
     let reach = step_x.max(step_y).ceil() as isize;
     let inv_area = 1.0 / (step_x * step_y);
@@ -46,7 +53,6 @@ pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConf
     let ruler2 = (config.ruler * config.ruler).max(f32::MIN_POSITIVE);
     // SLICO starts every cluster at a colour scale of 10, as Achanta's reference code does.
     let mut max_colour2 = vec![100.0f32; k];
-    let n = width * height;
     let mut labels = vec![0u32; n];
     let mut dist = vec![f32::INFINITY; n];
     let mut dx2 = Vec::with_capacity(2 * reach as usize + 1);
@@ -72,25 +78,31 @@ pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConf
                 let d = x as f32 - c.x;
                 d * d * inv_area
             }));
+            let span_len = x1 - x0;
             let label = ci as u32;
             for y in y0..y1 {
                 let dy = y as f32 - c.y;
                 let dy2 = dy * dy * inv_area;
-                let row = y * width;
-                let span = row + x0..row + x1;
-                let prow = &pixels[span.clone()];
-                let drow = &mut dist[span.clone()];
-                let lrow = &mut labels[span];
-                for (((p, d), l), &sx) in prow.iter().zip(drow).zip(lrow).zip(&dx2) {
-                    let total = colour_distance2(p, c) * colour_weight + sx + dy2;
-                    if total < *d {
-                        *d = total;
-                        *l = label;
-                    }
+                let row = y * width + x0;
+                let pl = &planes.l[row..row + span_len];
+                let pa = &planes.a[row..row + span_len];
+                let pb = &planes.b[row..row + span_len];
+                let sx = &dx2[..span_len];
+                let drow = &mut dist[row..row + span_len];
+                let lrow = &mut labels[row..row + span_len];
+                // Branch-free so that the loop vectorises.
+                for j in 0..span_len {
+                    let dl = pl[j] - c.l;
+                    let da = pa[j] - c.a;
+                    let db = pb[j] - c.b;
+                    let total = (dl * dl + da * da + db * db) * colour_weight + sx[j] + dy2;
+                    let keep = 0u32.wrapping_sub(u32::from(total >= drow[j]));
+                    lrow[j] = (lrow[j] & keep) | (label & !keep);
+                    drow[j] = total.min(drow[j]);
                 }
             }
         }
-        update(&pixels, width, &labels, &mut centres, &mut max_colour2);
+        update(&planes, width, &labels, &mut centres, &mut max_colour2);
     }
     let min_size = ((step_x * step_y) / 4.0) as usize;
     let labels = enforce_connectivity(&labels, width, height, min_size);
@@ -98,7 +110,7 @@ pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConf
 }
 
 fn seeds(
-    pixels: &[[f32; 3]],
+    planes: &Planes,
     width: usize,
     height: usize,
     nx: usize,
@@ -106,7 +118,7 @@ fn seeds(
     step_x: f32,
     step_y: f32,
 ) -> Vec<Centre> {
-    let intensity = |x: usize, y: usize| pixels[y * width + x][0];
+    let intensity = |x: usize, y: usize| planes.l[y * width + x];
     let gradient = |x: usize, y: usize| {
         let (xl, xr) = (x.saturating_sub(1), (x + 1).min(width - 1));
         let (yu, yd) = (y.saturating_sub(1), (y + 1).min(height - 1));
@@ -128,11 +140,11 @@ fn seeds(
                     }
                 }
             }
-            let p = pixels[best.2 * width + best.1];
+            let p = best.2 * width + best.1;
             centres.push(Centre {
-                l: p[0],
-                a: p[1],
-                b: p[2],
+                l: planes.l[p],
+                a: planes.a[p],
+                b: planes.b[p],
                 x: best.1 as f32,
                 y: best.2 as f32,
             });
@@ -142,39 +154,50 @@ fn seeds(
 }
 
 fn update(
-    pixels: &[[f32; 3]],
+    planes: &Planes,
     width: usize,
     labels: &[u32],
     centres: &mut [Centre],
     max_colour2: &mut [f32],
 ) {
     let k = centres.len();
-    let mut sums = vec![[0.0f64; 5]; k];
+    let mut sums = vec![[0.0f32; 5]; k];
     let mut counts = vec![0u32; k];
     max_colour2.fill(1.0);
-    for (i, (p, &l)) in pixels.iter().zip(labels).enumerate() {
-        let ci = l as usize;
-        let d = colour_distance2(p, &centres[ci]);
-        if d > max_colour2[ci] {
-            max_colour2[ci] = d;
+    for (y, row_labels) in labels.chunks_exact(width).enumerate() {
+        let row = y * width;
+        let (pl, pa, pb) = (
+            &planes.l[row..row + width],
+            &planes.a[row..row + width],
+            &planes.b[row..row + width],
+        );
+        let fy = y as f32;
+        for (x, &label) in row_labels.iter().enumerate() {
+            let ci = label as usize;
+            let c = &centres[ci];
+            let (l, a, b) = (pl[x], pa[x], pb[x]);
+            let d = (l - c.l) * (l - c.l) + (a - c.a) * (a - c.a) + (b - c.b) * (b - c.b);
+            if d > max_colour2[ci] {
+                max_colour2[ci] = d;
+            }
+            let s = &mut sums[ci];
+            s[0] += l;
+            s[1] += a;
+            s[2] += b;
+            s[3] += x as f32;
+            s[4] += fy;
+            counts[ci] += 1;
         }
-        let s = &mut sums[ci];
-        s[0] += f64::from(p[0]);
-        s[1] += f64::from(p[1]);
-        s[2] += f64::from(p[2]);
-        s[3] += (i % width) as f64;
-        s[4] += (i / width) as f64;
-        counts[ci] += 1;
     }
     for ((c, s), &n) in centres.iter_mut().zip(&sums).zip(&counts) {
         if n > 0 {
-            let inv = 1.0 / f64::from(n);
+            let inv = 1.0 / n as f32;
             *c = Centre {
-                l: (s[0] * inv) as f32,
-                a: (s[1] * inv) as f32,
-                b: (s[2] * inv) as f32,
-                x: (s[3] * inv) as f32,
-                y: (s[4] * inv) as f32,
+                l: s[0] * inv,
+                a: s[1] * inv,
+                b: s[2] * inv,
+                x: s[3] * inv,
+                y: s[4] * inv,
             };
         }
     }
@@ -193,14 +216,11 @@ fn enforce_connectivity(labels: &[u32], width: usize, height: usize, min_size: u
             continue;
         }
         let (sx, sy) = (start % width, start / width);
-        let neighbour_label = [
-            (sx > 0).then(|| start - 1),
-            (sy > 0).then(|| start - width),
-        ]
-        .into_iter()
-        .flatten()
-        .map(|j| out[j])
-        .find(|&l| l != UNSET);
+        let neighbour_label = [(sx > 0).then(|| start - 1), (sy > 0).then(|| start - width)]
+            .into_iter()
+            .flatten()
+            .map(|j| out[j])
+            .find(|&l| l != UNSET);
         let original = labels[start];
         segment.clear();
         segment.push(start);
@@ -283,7 +303,10 @@ mod tests {
             .filter(|&l| inside[l] > 0 && inside[l] < total[l])
             .map(|l| inside[l].min(total[l] - inside[l]))
             .sum::<usize>();
-        assert!(mixed <= 8, "{mixed} pixels on the wrong side of the disc edge");
+        assert!(
+            mixed <= 8,
+            "{mixed} pixels on the wrong side of the disc edge"
+        );
     }
 
     #[test]

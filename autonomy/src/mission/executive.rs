@@ -1,0 +1,500 @@
+//! The mission executive (Alg. 2's Main loop on a rover): localise, plan, drive to the action's
+//! pose through `control`, capture with the chosen sensor, perceive, register the observations to
+//! the map through the camera pose, update the belief, pay the cost; until the budget is spent.
+//! It is generic over the `hal` traits: the same loop drives the simulated Mars Lab, the physical
+//! rover over ROS 2 and a replayed log.
+//!
+//! Planning happens on a lattice: location cells of `cell_size_m` and 8 headings, the rover
+//! experiment's motions (forward, diagonals, rotations) moving between lattice poses. Motions
+//! whose swept footprint meets an obstacle or a valuable rock are removed once, before the first
+//! decision, for the tree and the rollouts alike.
+
+use std::time::Instant;
+
+use hal::{CameraModel, Frame, HalError, Pose2, Rover};
+use perception::{rock_ground_positions, uv_level, RockSegmenter};
+
+use super::config::MissionConfig;
+use super::registry::{MapPlacement, RockRegistry};
+use crate::knowledge::BayesNet;
+use crate::mars::{
+    GridPose, MarsAction, MarsBelief, MarsConfig, MarsDomain, MarsModel, MarsObservation,
+    MarsPolicy, MarsSetting, Motion, RockSighting, Sensor,
+};
+use crate::occupancy::SafetyMap;
+
+/// Why a mission cannot be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum MissionError {
+    /// A setting that cannot work.
+    #[error("mission setting `{key}`: {reason}")]
+    Config {
+        /// The key.
+        key: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The knowledge network cannot serve the mission.
+    #[error(transparent)]
+    Model(#[from] crate::mars::MarsModelError),
+    /// The planning setting is invalid.
+    #[error(transparent)]
+    Setting(#[from] crate::mars::ConfigError),
+    /// Perception cannot be built.
+    #[error(transparent)]
+    Perception(#[from] perception::PerceptionError),
+}
+
+/// Everything fixed during a mission.
+#[derive(Debug)]
+pub struct MissionSetup {
+    /// The settings.
+    pub config: MissionConfig,
+    /// The planning setting on the mission's lattice.
+    pub setting: MarsSetting,
+    /// Where the rover may drive.
+    pub safety: SafetyMap,
+    /// The arm camera's geometry.
+    pub camera: CameraModel,
+    /// The rock segmenter.
+    pub segmenter: RockSegmenter,
+}
+
+impl MissionSetup {
+    /// Builds the lattice over an arena of `arena_m` (x, y) metres with its origin at `(0, 0)`,
+    /// compiles the network, and removes unsafe motions.
+    pub fn new(
+        config: MissionConfig,
+        network: &BayesNet,
+        safety: SafetyMap,
+        camera: CameraModel,
+        arena_m: (f64, f64),
+        ground: Option<&Frame>,
+    ) -> Result<Self, MissionError> {
+        let bad = |key, reason: String| Err(MissionError::Config { key, reason });
+        if !(config.cell_size_m.is_finite() && config.cell_size_m > 0.0) {
+            return bad("cell_size_m", "must be positive".into());
+        }
+        let side = (config.cell_size_m / config.rock_cell_m).round();
+        if !(side >= 1.0 && side <= 64.0) {
+            return bad(
+                "rock_cell_m",
+                format!("gives {side} rock cells per location cell (1 to 64 allowed)"),
+            );
+        }
+        if !(arena_m.0 > 0.0 && arena_m.1 > 0.0) {
+            return bad("arena", format!("{arena_m:?} m is not a positive size"));
+        }
+        if config.budget == 0 {
+            return bad("budget", "must be positive".into());
+        }
+        let rock = config.rock_cell_m;
+        let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
+        let width_m = f64::from(camera.width) * camera.ground_sampling_m;
+        let mars = MarsConfig {
+            grid_cells: (arena_m.0 / config.cell_size_m).ceil() as usize,
+            grid_rows: Some((arena_m.1 / config.cell_size_m).ceil() as usize),
+            region_cells: 1,
+            rock_cells_per_cell: side as usize,
+            rock_density: config.rock_density,
+            camera_width_rock_cells: (width_m / rock).round().max(1.0) as usize,
+            camera_depth_rock_cells: (depth_m / rock).round().max(1.0) as usize,
+            camera_near_rock_cells: ((camera.centre_x_m - depth_m / 2.0) / rock).max(0.0),
+            camera_cost: config.camera_cost,
+            uv_cost: config.uv_cost,
+            motions: Motion::ROVER.to_vec(),
+            uv_reads_footprint: true,
+            kernel: config.kernel,
+            greedy_samples: config.greedy_samples,
+            mcts: config.mcts,
+            ..MarsConfig::default()
+        };
+        let model = MarsModel::new(network)?;
+        let mut setting = MarsSetting::new(mars, model)?;
+        let cell = config.cell_size_m;
+        let centre = |p: GridPose| ((f64::from(p.x) + 0.5) * cell, (f64::from(p.y) + 0.5) * cell);
+        setting.restrict_motions(|pose, motion| {
+            let next = motion.apply(pose);
+            safety.motion_is_safe(centre(pose), centre(next))
+        });
+        let segmenter = RockSegmenter::new(config.perception.clone(), ground)?;
+        Ok(Self {
+            config,
+            setting,
+            safety,
+            camera,
+            segmenter,
+        })
+    }
+
+    /// The world pose of a lattice pose.
+    pub fn world_pose(&self, p: GridPose) -> Pose2 {
+        let c = self.config.cell_size_m;
+        Pose2::new(
+            (f64::from(p.x) + 0.5) * c,
+            (f64::from(p.y) + 0.5) * c,
+            f64::from(p.heading) * std::f64::consts::FRAC_PI_4,
+        )
+    }
+
+    /// The safe lattice pose nearest to a world pose (position first, then heading).
+    pub fn nearest_safe_pose(&self, pose: Pose2) -> Option<GridPose> {
+        let heading =
+            ((pose.theta_rad / std::f64::consts::FRAC_PI_4).round() as i32).rem_euclid(8) as u8;
+        let (g, h) = (
+            self.setting.config.grid_cells as i32,
+            self.setting.config.rows() as i32,
+        );
+        let mut best: Option<(f64, GridPose)> = None;
+        for y in 0..h {
+            for x in 0..g {
+                let p = GridPose { x, y, heading };
+                let w = self.world_pose(p);
+                let here = (w.x_m, w.y_m);
+                if !self.safety.motion_is_safe(here, here) {
+                    continue;
+                }
+                let d = (w.x_m - pose.x_m).hypot(w.y_m - pose.y_m);
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, p));
+                }
+            }
+        }
+        best.map(|(_, p)| p)
+    }
+
+    /// The map placement of a world point.
+    pub fn place(&self, x_m: f64, y_m: f64) -> Option<MapPlacement> {
+        let c = self.config.cell_size_m;
+        let side = self.setting.config.rock_cells_per_cell as i64;
+        let (g, h) = (
+            self.setting.config.grid_cells as i64,
+            self.setting.config.rows() as i64,
+        );
+        let (cx, cy) = ((x_m / c).floor() as i64, (y_m / c).floor() as i64);
+        if cx < 0 || cy < 0 || cx >= g || cy >= h {
+            return None;
+        }
+        let rock = c / side as f64;
+        let bx = (((x_m - cx as f64 * c) / rock).floor() as i64).clamp(0, side - 1);
+        let by = (((y_m - cy as f64 * c) / rock).floor() as i64).clamp(0, side - 1);
+        Some(MapPlacement {
+            cell: (cy * g + cx) as u32,
+            bit: (by * side + bx) as u16,
+        })
+    }
+}
+
+/// What happened in one action.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepRecord {
+    /// The action.
+    pub action: MarsAction,
+    /// Lattice pose before.
+    pub from: GridPose,
+    /// Lattice pose after.
+    pub to: GridPose,
+    /// Localised pose when the observation was taken.
+    pub observed_from: Pose2,
+    /// Rocks registered from the image (camera actions).
+    pub rocks: usize,
+    /// The UV level read, 0..3 (UV actions).
+    pub uv_level: Option<u8>,
+    /// Budget left after the action.
+    pub remaining: u32,
+    /// A degraded observation or a recovered fault, if any.
+    pub note: Option<String>,
+}
+
+/// Why a mission ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MissionEnd {
+    /// The budget is spent.
+    BudgetSpent,
+    /// Budget is left but no safe, affordable action exists.
+    NoFeasibleAction,
+    /// An unrecoverable hardware failure; the drive was stopped.
+    HalFailure(String),
+}
+
+/// Where the time went.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MissionTimings {
+    /// Wall time planning, seconds.
+    pub planning_s: f64,
+    /// Wall time in perception, seconds.
+    pub perception_s: f64,
+    /// Wall time driving (physics, in simulation), seconds.
+    pub drive_s: f64,
+    /// Wall time capturing frames (rendering, in simulation), seconds.
+    pub capture_s: f64,
+    /// Rover clock time of the whole mission, seconds.
+    pub rover_s: f64,
+    /// Wall time of the whole mission, seconds.
+    pub wall_s: f64,
+}
+
+/// The record of a mission: what it did and what it learned.
+#[derive(Debug, Clone)]
+pub struct MissionLog {
+    /// The lattice pose the mission started from.
+    pub start: GridPose,
+    /// Every action taken.
+    pub steps: Vec<StepRecord>,
+    /// Why it ended.
+    pub end: MissionEnd,
+    /// The final belief.
+    pub belief: MarsBelief,
+    /// Entropy of the prior belief, nats.
+    pub initial_entropy: f64,
+    /// Budget spent.
+    pub spent: u32,
+    /// Rocks known at the end.
+    pub rocks_known: usize,
+    /// Where the time went.
+    pub timings: MissionTimings,
+}
+
+impl MissionLog {
+    /// Information gained, nats.
+    pub fn info_gain(&self) -> f64 {
+        self.initial_entropy - self.belief.total_entropy()
+    }
+}
+
+/// Captures a frame with the lamp in the given state, retrying dropped frames.
+fn capture<R: Rover + ?Sized>(
+    rover: &mut R,
+    uv: bool,
+    attempts: u32,
+) -> Result<Frame, HalError> {
+    rover.set_uv(uv)?;
+    let mut last = None;
+    for _ in 0..attempts.max(1) {
+        match rover.capture() {
+            Ok(frame) => {
+                if uv {
+                    rover.set_uv(false)?;
+                }
+                return Ok(frame);
+            }
+            Err(e @ HalError::Timeout { .. }) | Err(e @ HalError::InvalidData { .. }) => {
+                last = Some(e)
+            }
+            Err(e) => {
+                let _ = rover.set_uv(false);
+                return Err(e);
+            }
+        }
+    }
+    if uv {
+        let _ = rover.set_uv(false);
+    }
+    Err(last.unwrap_or(HalError::Timeout {
+        what: "arm camera".to_string(),
+        after_s: 0.0,
+    }))
+}
+
+/// True for failures the mission can carry on after (a lost frame, a failed lamp).
+fn recoverable(e: &HalError) -> bool {
+    matches!(
+        e,
+        HalError::Timeout { .. } | HalError::InvalidData { .. } | HalError::Fault { .. }
+    )
+}
+
+/// Runs a mission to the end of its budget (or the first unrecoverable failure).
+pub fn run_mission<R: Rover + ?Sized>(
+    rover: &mut R,
+    setup: &MissionSetup,
+    policy: &mut MarsPolicy,
+) -> MissionLog {
+    let wall = Instant::now();
+    let rover_start_s = rover.now_s();
+    let mut timings = MissionTimings::default();
+    let mut belief = setup.setting.prior_belief();
+    let initial_entropy = belief.total_entropy();
+    let mut registry = RockRegistry::new();
+    let mut steps = Vec::new();
+    let mut remaining = setup.config.budget;
+    let mut failed_in_a_row = 0;
+    let finish = |rover: &mut R,
+                  start,
+                  steps,
+                  end,
+                  belief: MarsBelief,
+                  remaining: u32,
+                  registry: &RockRegistry,
+                  mut timings: MissionTimings| {
+        let _ = rover.stop();
+        timings.rover_s = rover.now_s() - rover_start_s;
+        timings.wall_s = wall.elapsed().as_secs_f64();
+        MissionLog {
+            start,
+            steps,
+            end,
+            belief,
+            initial_entropy,
+            spent: setup.config.budget - remaining,
+            rocks_known: registry.len(),
+            timings,
+        }
+    };
+
+    // Localise and settle on the nearest safe lattice pose (free of charge).
+    let here = match rover.pose() {
+        Ok((pose, _)) if pose.is_finite() => pose,
+        Ok(_) => {
+            let end = MissionEnd::HalFailure("localisation: non-finite pose".to_string());
+            let start = GridPose { x: 0, y: 0, heading: 0 };
+            return finish(rover, start, steps, end, belief, remaining, &registry, timings);
+        }
+        Err(e) => {
+            let start = GridPose { x: 0, y: 0, heading: 0 };
+            let end = MissionEnd::HalFailure(e.to_string());
+            return finish(rover, start, steps, end, belief, remaining, &registry, timings);
+        }
+    };
+    let Some(start) = setup.nearest_safe_pose(here) else {
+        let start = GridPose { x: 0, y: 0, heading: 0 };
+        return finish(rover, start, steps, MissionEnd::NoFeasibleAction, belief, remaining, &registry, timings);
+    };
+    let t = Instant::now();
+    if let Err(e) = control::drive_to(rover, setup.world_pose(start), &setup.config.drive) {
+        timings.drive_s += t.elapsed().as_secs_f64();
+        let end = MissionEnd::HalFailure(format!("driving to the start pose: {e}"));
+        return finish(rover, start, steps, end, belief, remaining, &registry, timings);
+    }
+    timings.drive_s += t.elapsed().as_secs_f64();
+
+    let mut lattice = start;
+    let mut feasible = Vec::new();
+    let end = loop {
+        if remaining == 0 {
+            break MissionEnd::BudgetSpent;
+        }
+        setup.setting.feasible_actions(lattice, remaining, &mut feasible);
+        if feasible.is_empty() {
+            break MissionEnd::NoFeasibleAction;
+        }
+        let domain = MarsDomain {
+            setting: &setup.setting,
+            belief: &belief,
+            pose: lattice,
+            remaining,
+        };
+        let t = Instant::now();
+        let choice = policy.plan(&domain);
+        timings.planning_s += t.elapsed().as_secs_f64();
+        let Some(action) = choice.filter(|a| feasible.contains(a)) else {
+            break MissionEnd::NoFeasibleAction;
+        };
+        let next = action.motion.apply(lattice);
+        let t = Instant::now();
+        let drove = control::drive_to(rover, setup.world_pose(next), &setup.config.drive);
+        timings.drive_s += t.elapsed().as_secs_f64();
+        if let Err(e) = drove {
+            break MissionEnd::HalFailure(format!("driving to {next:?}: {e}"));
+        }
+        let cost = setup.setting.cost(action);
+        remaining -= cost;
+        let from = lattice;
+        lattice = next;
+        let observed_from = match rover.pose() {
+            Ok((p, _)) if p.is_finite() => p,
+            Ok(_) => break MissionEnd::HalFailure("localisation: non-finite pose".into()),
+            Err(e) => break MissionEnd::HalFailure(e.to_string()),
+        };
+        let t = Instant::now();
+        let frame = capture(rover, action.sensor == Sensor::Uv, setup.config.capture_attempts);
+        timings.capture_s += t.elapsed().as_secs_f64();
+        let mut record = StepRecord {
+            action,
+            from,
+            to: lattice,
+            observed_from,
+            rocks: 0,
+            uv_level: None,
+            remaining,
+            note: None,
+        };
+        let frame = match frame {
+            Ok(f) => Some(f),
+            Err(e) if recoverable(&e) => {
+                record.note = Some(format!("no observation: {e}"));
+                None
+            }
+            Err(e) => {
+                steps.push(record);
+                break MissionEnd::HalFailure(e.to_string());
+            }
+        };
+        let t = Instant::now();
+        let observation = frame.and_then(|frame| match action.sensor {
+            Sensor::Camera => match setup.segmenter.detect(&frame, &setup.camera) {
+                Ok(seg) => {
+                    let whole: Vec<_> = seg.rocks.iter().filter(|r| !r.touches_border).cloned().collect();
+                    let positions = rock_ground_positions(&whole, &setup.camera, observed_from);
+                    let mut rocks = Vec::new();
+                    for (rock, (x, y)) in whole.iter().zip(positions) {
+                        let placed = registry.register(
+                            x,
+                            y,
+                            setup.config.association_radius_m,
+                            setup.setting.config.grid_cells as u32,
+                            |px, py| setup.place(px, py),
+                        );
+                        if let Some(p) = placed {
+                            let l = rock.levels;
+                            let mut z = [0u8; crate::mars::MAX_FEATURES];
+                            z[0] = l.circularity.index() as u8;
+                            z[1] = l.size.index() as u8;
+                            z[2] = l.colour.index() as u8;
+                            rocks.push(RockSighting {
+                                cell: p.cell,
+                                bit: p.bit,
+                                z,
+                            });
+                        }
+                    }
+                    record.rocks = rocks.len();
+                    Some(MarsObservation::Camera { pose: lattice, rocks })
+                }
+                Err(e) => {
+                    record.note = Some(format!("image not usable: {e}"));
+                    None
+                }
+            },
+            Sensor::Uv => match uv_level(&frame, &setup.config.perception.uv_thresholds) {
+                Ok(reading) => {
+                    let level = reading.level.index() as u8;
+                    record.uv_level = Some(level);
+                    setup.setting.uv_cell(lattice).map(|cell| MarsObservation::Uv {
+                        cell: cell as u32,
+                        reading: level,
+                    })
+                }
+                Err(e) => {
+                    record.note = Some(format!("UV frame not usable: {e}"));
+                    None
+                }
+            },
+        });
+        timings.perception_s += t.elapsed().as_secs_f64();
+        match observation {
+            Some(obs) => {
+                belief.update(&obs, &setup.setting.model, &setup.setting.footprints);
+                failed_in_a_row = 0;
+            }
+            None => failed_in_a_row += 1,
+        }
+        steps.push(record);
+        if failed_in_a_row >= setup.config.max_failed_actions.max(1) {
+            break MissionEnd::HalFailure(format!(
+                "{failed_in_a_row} actions in a row without a usable observation"
+            ));
+        }
+    };
+    finish(rover, start, steps, end, belief, remaining, &registry, timings)
+}

@@ -1,0 +1,13 @@
+//! The closed-loop mission on a rover (paper Alg. 2 and Sec. VI-D): the executive, generic over
+//! the `hal` traits, that plans with the knowledge network and the Mars study's planners, drives
+//! through `control`, perceives through `perception` and registers what it sees to its map.
+
+mod config;
+mod executive;
+mod registry;
+
+pub use config::MissionConfig;
+pub use executive::{
+    run_mission, MissionEnd, MissionError, MissionLog, MissionSetup, MissionTimings, StepRecord,
+};
+pub use registry::{MapPlacement, RockRegistry};

@@ -1,0 +1,62 @@
+//! The configuration file: embedded defaults, unknown keys and invalid values.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
+use std::path::Path;
+
+use simrover::{SimConfig, SimError};
+
+#[test]
+fn the_shipped_file_is_the_embedded_default() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("marslab.toml");
+    let from_file = SimConfig::from_file(&path).unwrap();
+    assert_eq!(from_file, SimConfig::default());
+    let text = SimConfig::default().to_toml_string().unwrap();
+    assert_eq!(
+        SimConfig::from_toml_str(&text, "round trip").unwrap(),
+        SimConfig::default()
+    );
+}
+
+#[test]
+fn missing_keys_keep_their_defaults() {
+    let config = SimConfig::from_toml_str("[rocks]\ndensity_per_m2 = 12.5\n", "part.toml").unwrap();
+    assert_eq!(config.rocks.density_per_m2, 12.5);
+    assert_eq!(config.arena, SimConfig::default().arena);
+    assert_eq!(config.rocks.grid_m, 0.02);
+}
+
+#[test]
+fn an_unknown_key_is_an_error_naming_the_key_and_the_file() {
+    let err = SimConfig::from_toml_str("[camera]\nwidht = 320\n", "lab.toml").unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, SimError::Config { .. }));
+    assert!(
+        text.contains("lab.toml") && text.contains("widht"),
+        "{text}"
+    );
+    let err = SimConfig::from_toml_str("[cameras]\nwidth = 320\n", "lab.toml").unwrap_err();
+    assert!(err.to_string().contains("cameras"), "{err}");
+}
+
+#[test]
+fn invalid_values_are_errors_naming_the_key() {
+    for (toml, key) in [
+        ("[locations.desert]\npowder = [0.5, 0.5, 0.5]\nground_rgb = [0.5, 0.5, 0.5]\n[locations.desert.rock_kinds]\nsandstone = 1.0\nbasalt = 0.0\nconglomerate = 0.0\nquartz = 0.0\nscoria = 0.0\n", "locations.desert.powder"),
+        ("[physics]\ndt_s = 0.0\n", "physics.dt_s"),
+        ("[rover]\nmax_speed_mps = -1.0\n", "rover.max_speed_mps"),
+        ("[faults]\ndropped_frame_probability = 1.5\n", "faults.dropped_frame_probability"),
+        ("[regions]\ncount = 2\n", "regions.count"),
+        ("[camera]\nwidth = 0\n", "camera"),
+        ("[rocks.thresholds]\ncircularity = [0.9, 0.7]\n", "rocks.thresholds.circularity"),
+    ] {
+        let err = SimConfig::from_toml_str(toml, "bad.toml").unwrap_err().to_string();
+        assert!(err.contains(key) && err.contains("bad.toml"), "{key}: {err}");
+    }
+}
+
+#[test]
+fn a_missing_file_is_an_io_error() {
+    let err = SimConfig::from_file(Path::new("/nonexistent/lab.toml")).unwrap_err();
+    assert!(matches!(err, SimError::Io { .. }), "{err}");
+}

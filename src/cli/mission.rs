@@ -1,0 +1,356 @@
+//! `continuum mission` (one closed-loop mission in the simulated Mars Lab) and
+//! `continuum experiment marslab` (the rover experiment of the paper's Table III).
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{anyhow, Context as _};
+use autonomy::knowledge::mars_network;
+use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
+use autonomy::mission::{run_mission, MissionConfig, MissionEnd, MissionLog, MissionSetup};
+use autonomy::occupancy::{KeepOut, SafetyMap};
+use autonomy::plan::{derive_seed, PlanRng};
+use autonomy::stats::{paired_comparison, summary};
+use clap::Args;
+use hal::{ArmCamera as _, Pose2};
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use simrover::{LocationType, MarsLab, SimConfig};
+
+use super::{Failure, InputError as _, RuntimeError as _};
+use crate::report::{mission_map_png, MissionPicture};
+
+/// A mission file: the mission's settings and the simulated lab's.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionFile {
+    /// Budget, costs, planner, drive and perception.
+    pub mission: MissionConfig,
+    /// The simulated Mars Lab.
+    pub sim: SimConfig,
+}
+
+/// Reads a mission file; unknown keys name the file.
+fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
+    let Some(path) = path else {
+        return Ok(MissionFile::default());
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading configuration {}", path.display()))?;
+    toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))
+}
+
+#[derive(Debug, Args)]
+pub struct MissionArgs {
+    /// The planner: mcts, greedy, random or fixed.
+    #[arg(long, default_value = "mcts")]
+    policy: String,
+    /// Seed of the lab, the start pose, the sensor noise and the planner.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// A TOML mission file with `[mission]` and `[sim]` tables (defaults are embedded).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "out/mission")]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct MarsLabArgs {
+    /// Trials (random start poses, the same for every policy).
+    #[arg(long, default_value_t = 10)]
+    trials: usize,
+    /// Policies, comma-separated.
+    #[arg(long, default_value = "random,greedy,mcts")]
+    policies: String,
+    /// Seed of the lab and the trials.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// A TOML mission file with `[mission]` and `[sim]` tables.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Output folder.
+    #[arg(long, default_value = "out/experiment-marslab")]
+    out: PathBuf,
+}
+
+fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
+    PolicyKind::parse(name.trim()).ok_or_else(|| {
+        anyhow!("unknown policy `{}` (known: random, fixed, greedy, mcts)", name.trim())
+    })
+}
+
+/// One mission's outcome with its ground-truth scores.
+struct Outcome {
+    log: MissionLog,
+    recognition: f64,
+    collisions: usize,
+    truth: Vec<Option<usize>>,
+    start: Pose2,
+}
+
+/// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
+fn fly(file: &MissionFile, policy: PolicyKind, lab_seed: u64, trial_seed: u64) -> anyhow::Result<Outcome> {
+    let mut lab = MarsLab::new(file.sim.clone(), lab_seed)
+        .with_context(|| format!("building the Mars Lab with seed {lab_seed}"))?;
+    let net = mars_network()?;
+    let keep_out = lab
+        .rocks()
+        .iter()
+        .filter(|r| r.valuable)
+        .map(|r| KeepOut {
+            x_m: r.centre_m.0,
+            y_m: r.centre_m.1,
+            radius_m: r.radius_m,
+        })
+        .collect();
+    let safety = SafetyMap {
+        grid: lab.occupancy().clone(),
+        keep_out,
+        clearance_m: lab.rover_radius_m() + file.mission.localisation_margin_m,
+    };
+    let setup = MissionSetup::new(
+        file.mission.clone(),
+        &net,
+        safety,
+        lab.model(),
+        lab.arena_m(),
+        None,
+    )?;
+    // A random safe lattice pose, so the trial starts where the planner's model holds.
+    let mut rng = PlanRng::seed_from_u64(derive_seed(trial_seed, &[21]));
+    let clearance = setup.safety.clearance_m;
+    let start = (0..1000)
+        .find_map(|_| {
+            let pose = lab.sample_free_pose(&mut rng, clearance)?;
+            let lattice = setup.nearest_safe_pose(pose)?;
+            let world = setup.world_pose(lattice);
+            lab.check_pose(world).ok().map(|_| world)
+        })
+        .ok_or_else(|| anyhow!("no safe start pose in the lab"))?;
+    lab.teleport(start)?;
+    let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(trial_seed, &[22]));
+    let log = run_mission(&mut lab, &setup, &mut planner);
+    let g = setup.setting.config.grid_cells;
+    let cell = setup.config.cell_size_m;
+    let truth: Vec<Option<usize>> = (0..setup.setting.config.cells())
+        .map(|i| {
+            let (cx, cy) = ((i % g) as f64 + 0.5, (i / g) as f64 + 0.5);
+            lab.location_at(cx * cell, cy * cell).map(LocationType::index)
+        })
+        .collect();
+    let scored: Vec<f64> = truth
+        .iter()
+        .enumerate()
+        .filter_map(|(i, t)| t.map(|t| log.belief.probabilities(i)[t]))
+        .collect();
+    let recognition = scored.iter().sum::<f64>() / scored.len().max(1) as f64;
+    Ok(Outcome {
+        recognition,
+        collisions: lab.collisions(),
+        truth,
+        start,
+        log,
+    })
+}
+
+fn end_text(end: &MissionEnd) -> String {
+    match end {
+        MissionEnd::BudgetSpent => "budget spent".to_string(),
+        MissionEnd::NoFeasibleAction => "no safe action left".to_string(),
+        MissionEnd::HalFailure(e) => format!("hardware failure: {e}"),
+    }
+}
+
+fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Result<MissionPicture> {
+    let lab = MarsLab::new(file.sim.clone(), 0)?;
+    let cam = lab.model();
+    let occ = lab.occupancy();
+    let mut obstacles = Vec::new();
+    for row in 0..occ.height {
+        for col in 0..occ.width {
+            if occ.is_occupied(col, row) {
+                let (x, y) = occ.cell_centre(col, row);
+                let h = occ.resolution_m / 2.0;
+                obstacles.push((x - h, y - h, occ.resolution_m));
+            }
+        }
+    }
+    let mut path = vec![(outcome.start.x_m, outcome.start.y_m)];
+    let mut footprints = Vec::new();
+    for step in &outcome.log.steps {
+        let p = step.observed_from;
+        path.push((p.x_m, p.y_m));
+        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+        let corners = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(u, v)| cam.pixel_to_world(p, u, v));
+        footprints.push((corners, step.action.sensor == Sensor::Uv));
+    }
+    let cells = outcome.log.belief.grid() * outcome.log.belief.rows();
+    Ok(MissionPicture {
+        arena_m: lab.arena_m(),
+        cell_m: file.mission.cell_size_m,
+        grid_width: outcome.log.belief.grid(),
+        truth: outcome.truth.clone(),
+        belief: (0..cells).map(|i| *outcome.log.belief.probabilities(i)).collect(),
+        type_names: LocationType::ALL.map(|t| t.name().to_string()),
+        obstacles,
+        path,
+        footprints,
+        title,
+    })
+}
+
+pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
+    let policy = parse_policy(&args.policy).input()?;
+    let file = load(args.config.as_deref()).input()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let wall = Instant::now();
+    let outcome = fly(&file, policy, args.seed, args.seed).input()?;
+    let wall_s = wall.elapsed().as_secs_f64();
+    let log = &outcome.log;
+    let cameras = log.steps.iter().filter(|s| s.action.sensor == Sensor::Camera).count();
+    let uvs = log.steps.len() - cameras;
+    let t = log.timings;
+    let doc = serde_json::json!({
+        "policy": policy.name(),
+        "seed": args.seed,
+        "budget": file.mission.budget,
+        "spent": log.spent,
+        "end": end_text(&log.end),
+        "actions": log.steps.len(),
+        "camera_actions": cameras,
+        "uv_actions": uvs,
+        "rocks_registered": log.rocks_known,
+        "info_gain_nats": log.info_gain(),
+        "recognition": outcome.recognition,
+        "collisions": outcome.collisions,
+        "start": [outcome.start.x_m, outcome.start.y_m, outcome.start.theta_rad],
+        "timings_s": {
+            "wall": wall_s, "planning": t.planning_s, "perception": t.perception_s,
+            "drive": t.drive_s, "capture": t.capture_s, "rover_clock": t.rover_s,
+        },
+        "steps": log.steps.iter().map(|s| serde_json::json!({
+            "motion": s.action.motion.name(),
+            "sensor": match s.action.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
+            "pose": [s.observed_from.x_m, s.observed_from.y_m, s.observed_from.theta_rad],
+            "rocks": s.rocks,
+            "uv_level": s.uv_level,
+            "remaining": s.remaining,
+            "note": s.note,
+        })).collect::<Vec<_>>(),
+    });
+    let summary_path = args.out.join("summary.json");
+    std::fs::write(&summary_path, serde_json::to_string_pretty(&doc).runtime()?)
+        .with_context(|| format!("writing {}", summary_path.display()))
+        .runtime()?;
+    let title = format!(
+        "{} mission, seed {}: {:.1} nats, recognition {:.3}, {} camera + {} UV actions",
+        policy.name(), args.seed, log.info_gain(), outcome.recognition, cameras, uvs
+    );
+    mission_map_png(&args.out.join("report.png"), &picture(&file, &outcome, title).runtime()?)
+        .runtime()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "mission: {} planner, seed {}, budget {}", policy.name(), args.seed, file.mission.budget).runtime()?;
+    writeln!(out, "ended:   {} after {} actions ({cameras} camera, {uvs} UV), {} of {} spent", end_text(&log.end), log.steps.len(), log.spent, file.mission.budget).runtime()?;
+    writeln!(out, "learned: {:.2} nats of information, recognition score {:.4}, {} rocks registered", log.info_gain(), outcome.recognition, log.rocks_known).runtime()?;
+    writeln!(out, "safety:  {} collisions", outcome.collisions).runtime()?;
+    writeln!(out, "time:    {wall_s:.1} s wall for {:.1} s on the rover clock ({:.1}x); planning {:.1} s, perception {:.1} s, driving {:.1} s, capture {:.1} s", t.rover_s, t.rover_s / wall_s.max(1e-9), t.planning_s, t.perception_s, t.drive_s, t.capture_s).runtime()?;
+    writeln!(out, "results in {} (summary.json, report.png)", args.out.display()).runtime()?;
+    Ok(())
+}
+
+pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
+    let policies: Vec<PolicyKind> = args
+        .policies
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(parse_policy)
+        .collect::<anyhow::Result<_>>()
+        .input()?;
+    if policies.is_empty() || args.trials == 0 {
+        return Err(anyhow!("give at least one policy and one trial")).input();
+    }
+    let file = load(args.config.as_deref()).input()?;
+    // Fail on a bad lab or mission before the trials start.
+    fly(&file, policies[0], args.seed, 0).map(|_| ()).input()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .runtime()?;
+    let bar = indicatif::ProgressBar::new((args.trials * policies.len()) as u64);
+    let jobs: Vec<(usize, PolicyKind)> = (0..args.trials)
+        .flat_map(|t| policies.iter().map(move |&p| (t, p)))
+        .collect();
+    let results: Vec<(usize, PolicyKind, anyhow::Result<Outcome>)> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(t, p)| {
+                let r = fly(&file, p, args.seed, derive_seed(args.seed, &[30, t as u64]));
+                bar.inc(1);
+                (t, p, r)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut rows = Vec::new();
+    for (t, p, r) in results {
+        let o = r.runtime()?;
+        rows.push((t, p, o.log.info_gain(), o.recognition, o.collisions, o.log.spent, end_text(&o.log.end)));
+    }
+    let csv_path = args.out.join("trials.csv");
+    let mut w = csv::Writer::from_path(&csv_path)
+        .with_context(|| format!("writing {}", csv_path.display()))
+        .runtime()?;
+    w.write_record(["trial", "policy", "info_gain_nats", "recognition", "collisions", "spent", "end"]).runtime()?;
+    for (t, p, g, r, c, s, e) in &rows {
+        w.write_record([t.to_string(), p.name().to_string(), format!("{g:.6}"), format!("{r:.6}"), c.to_string(), s.to_string(), e.clone()]).runtime()?;
+    }
+    w.flush().runtime()?;
+    let metric = |p: PolicyKind, k: usize| -> Vec<f64> {
+        let mut v: Vec<(usize, f64)> = rows
+            .iter()
+            .filter(|r| r.1 == p)
+            .map(|r| (r.0, if k == 0 { r.2 } else { r.3 }))
+            .collect();
+        v.sort_by_key(|x| x.0);
+        v.into_iter().map(|x| x.1).collect()
+    };
+    let mut md = String::from("# Mars Lab rover experiment (paper Table III)\n\n");
+    md.push_str(&format!(
+        "{} trials from random start poses (the same for every policy), budget {}, camera cost {}, UV cost {}, seed {}.\n\n",
+        args.trials, file.mission.budget, file.mission.camera_cost, file.mission.uv_cost, args.seed
+    ));
+    md.push_str("| Policy | Information Gain | Recognition Score | collisions |\n|---|---|---|---|\n");
+    for &p in &policies {
+        let (g, r) = (summary(&metric(p, 0)), summary(&metric(p, 1)));
+        let c: usize = rows.iter().filter(|x| x.1 == p).map(|x| x.4).sum();
+        md.push_str(&format!("| {} | {:.2} ({:.2}) | {:.4} ({:.4}) | {c} |\n", p.name(), g.mean, g.sd, r.mean, r.sd));
+    }
+    if policies.contains(&PolicyKind::Mcts) {
+        md.push_str("\nEach baseline against MCTS (paired t-test over trials; d = (mean baseline - mean MCTS) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n");
+        for &p in policies.iter().filter(|p| **p != PolicyKind::Mcts) {
+            let g = paired_comparison(&metric(p, 0), &metric(PolicyKind::Mcts, 0));
+            let r = paired_comparison(&metric(p, 1), &metric(PolicyKind::Mcts, 1));
+            if let (Ok(g), Ok(r)) = (g, r) {
+                md.push_str(&format!("| {} | {:.3} | {:.2} | {:.3} | {:.2} |\n", p.name(), g.p_two_sided, g.cohens_d, r.p_two_sided, r.cohens_d));
+            }
+        }
+    }
+    let md_path = args.out.join("summary.md");
+    std::fs::write(&md_path, &md)
+        .with_context(|| format!("writing {}", md_path.display()))
+        .runtime()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{md}\nresults in {}", args.out.display()).runtime()?;
+    Ok(())
+}

@@ -1,0 +1,61 @@
+//! `continuum mission` and `continuum experiment marslab`: what a user gets, and bad input.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn continuum(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_continuum"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("continuum-mission-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn the_default_mission_writes_a_summary_and_a_report() {
+    let out = temp_dir("default");
+    let (code, stdout, stderr) = continuum(&["mission", "--seed", "4", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(doc["policy"], "mcts");
+    assert_eq!(doc["collisions"], 0);
+    assert!(doc["spent"].as_u64().unwrap() <= 30);
+    let steps = doc["steps"].as_array().unwrap();
+    assert_eq!(steps.len() as u64, doc["actions"].as_u64().unwrap());
+    assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0);
+    let png = std::fs::read(out.join("report.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(stdout.contains("collisions") && stdout.contains("report.png"), "{stdout}");
+}
+
+#[test]
+fn bad_mission_requests_exit_with_two() {
+    let dir = temp_dir("bad");
+    let o = dir.to_str().unwrap();
+    let (code, _, stderr) = continuum(&["mission", "--policy", "smart", "--out", o]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("unknown policy `smart`"), "{stderr}");
+    let file = dir.join("mission.toml");
+    std::fs::write(&file, "[mission]\nbudgett = 30\n").unwrap();
+    let (code, _, stderr) = continuum(&["mission", "--config", file.to_str().unwrap(), "--out", o]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("budgett") && stderr.contains("mission.toml"), "{stderr}");
+    std::fs::write(&file, "[sim.arena]\nwidth_m = -3.0\n").unwrap();
+    let (code, _, stderr) = continuum(&["mission", "--config", file.to_str().unwrap(), "--out", o]);
+    assert_eq!(code, 2, "{stderr}");
+}

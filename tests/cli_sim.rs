@@ -1,0 +1,122 @@
+//! `continuum sim snapshot`: the files it writes and its answers to bad input.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn continuum(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_continuum"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("continuum-sim-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn a_snapshot_writes_the_frame_its_mask_the_lab_and_the_truth() {
+    let out = temp_dir("snapshot");
+    let out_s = out.to_str().unwrap();
+    let (code, stdout, stderr) = continuum(&[
+        "sim",
+        "snapshot",
+        "--seed",
+        "3",
+        "--pose",
+        "6.0,3.0,0.4",
+        "--uv",
+        "--out",
+        out_s,
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("(6.000 m, 3.000 m, 0.400 rad), UV lamp on"),
+        "{stdout}"
+    );
+    assert_eq!(png_size(&out.join("frame.png")), (640, 480));
+    assert_eq!(png_size(&out.join("mask.png")), (640, 480));
+    // 20 m x 7 m at 100 px/m, with a 64 px legend under it.
+    assert_eq!(png_size(&out.join("lab.png")), (2000, 764));
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
+    assert_eq!(truth["uv_on"], true);
+    assert_eq!(truth["pose"]["x_m"], 6.0);
+    let rocks = truth["rocks"].as_array().unwrap();
+    assert!(
+        stdout.contains(&format!("frame 640x480: {} rocks", rocks.len())),
+        "{stdout}"
+    );
+    for r in rocks {
+        assert!(r["pixels"].as_u64().unwrap() > 0);
+        assert!(["low", "medium", "high"].contains(&r["levels"]["size"].as_str().unwrap()));
+    }
+    let f = &truth["location_fractions"];
+    let sum: f64 = ["desert", "volcanic", "riverbed"]
+        .iter()
+        .map(|k| f[k].as_f64().unwrap())
+        .sum();
+    assert!((sum - 1.0).abs() < 1e-9);
+    // The same command writes the same frame.
+    let again = temp_dir("snapshot-again");
+    let (code, _, _) = continuum(&[
+        "sim",
+        "snapshot",
+        "--seed",
+        "3",
+        "--pose",
+        "6.0,3.0,0.4",
+        "--uv",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        std::fs::read(out.join("frame.png")).unwrap(),
+        std::fs::read(again.join("frame.png")).unwrap()
+    );
+}
+
+#[test]
+fn bad_input_is_exit_code_2_with_a_clear_message() {
+    let out = temp_dir("bad");
+    let out_s = out.to_str().unwrap();
+    let config = out.join("lab.toml");
+    std::fs::write(&config, "[camera]\nwidht = 320\n").unwrap();
+    let config_s = config.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--config", config_s], "widht"),
+        (vec!["--pose", "25,3,0"], "arena"),
+        (vec!["--pose", "4.0,2.3,0"], "support"),
+        (vec!["--pose", "1,2"], "X,Y,THETA"),
+        (vec!["--pose", "1,nan,0"], "finite"),
+        (
+            vec!["--config", "/nonexistent/lab.toml"],
+            "/nonexistent/lab.toml",
+        ),
+    ] {
+        let mut all = vec!["sim", "snapshot", "--out", out_s];
+        all.extend(args.iter());
+        let (code, _, stderr) = continuum(&all);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}
