@@ -28,7 +28,8 @@ fn temp_dir(name: &str) -> PathBuf {
 #[test]
 fn the_default_mission_writes_a_summary_and_a_report() {
     let out = temp_dir("default");
-    let (code, stdout, stderr) = continuum(&["mission", "--seed", "4", "--out", out.to_str().unwrap()]);
+    let (code, stdout, stderr) =
+        continuum(&["mission", "--seed", "4", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -40,7 +41,10 @@ fn the_default_mission_writes_a_summary_and_a_report() {
     assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0);
     let png = std::fs::read(out.join("report.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    assert!(stdout.contains("collisions") && stdout.contains("report.png"), "{stdout}");
+    assert!(
+        stdout.contains("collisions") && stdout.contains("report.png"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -54,7 +58,10 @@ fn bad_mission_requests_exit_with_two() {
     std::fs::write(&file, "[mission]\nbudgett = 30\n").unwrap();
     let (code, _, stderr) = continuum(&["mission", "--config", file.to_str().unwrap(), "--out", o]);
     assert_eq!(code, 2);
-    assert!(stderr.contains("budgett") && stderr.contains("mission.toml"), "{stderr}");
+    assert!(
+        stderr.contains("budgett") && stderr.contains("mission.toml"),
+        "{stderr}"
+    );
     std::fs::write(&file, "[sim.arena]\nwidth_m = -3.0\n").unwrap();
     let (code, _, stderr) = continuum(&["mission", "--config", file.to_str().unwrap(), "--out", o]);
     assert_eq!(code, 2, "{stderr}");

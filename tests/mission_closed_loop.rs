@@ -21,7 +21,12 @@ fn faulty() -> SimConfig {
 }
 
 /// Runs one mission; returns its log and the lab's collision count.
-fn mission(sim: &SimConfig, config: &MissionConfig, policy: PolicyKind, seed: u64) -> (MissionLog, usize) {
+fn mission(
+    sim: &SimConfig,
+    config: &MissionConfig,
+    policy: PolicyKind,
+    seed: u64,
+) -> (MissionLog, usize) {
     let mut lab = MarsLab::new(sim.clone(), seed).unwrap();
     let keep_out = lab
         .rocks()
@@ -80,7 +85,11 @@ fn an_mcts_mission_with_faults_completes_safely_and_learns() {
     check(&log, collisions, 30);
     assert_eq!(log.end, MissionEnd::BudgetSpent, "{:?}", log.end);
     assert_eq!(log.spent, 30);
-    assert!(log.info_gain() > 1.0, "learned only {} nats", log.info_gain());
+    assert!(
+        log.info_gain() > 1.0,
+        "learned only {} nats",
+        log.info_gain()
+    );
 }
 
 #[test]

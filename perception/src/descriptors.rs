@@ -68,94 +68,115 @@ pub fn describe(
     let k = sp.count;
     let grey: Vec<f32> = bgr.chunks_exact(3).map(luma).collect();
     // Pass 1: mean brightness and centroid of each superpixel.
-    let mut count = vec![0u32; k];
-    let mut sum_grey = vec![0.0f64; k];
-    let mut sum_x = vec![0.0f64; k];
-    let mut sum_y = vec![0.0f64; k];
-    for (i, (&l, &g)) in sp.labels.iter().zip(&grey).enumerate() {
-        let l = l as usize;
-        count[l] += 1;
-        sum_grey[l] += f64::from(g);
-        sum_x[l] += (i % w) as f64;
-        sum_y[l] += (i / w) as f64;
+    let mut first = vec![[0.0f32; 4]; k];
+    for (y, (labels, g)) in sp.labels.chunks_exact(w).zip(grey.chunks_exact(w)).enumerate() {
+        let fy = y as f32;
+        for (x, (&l, &g)) in labels.iter().zip(g).enumerate() {
+            let a = &mut first[l as usize];
+            a[0] += 1.0;
+            a[1] += g;
+            a[2] += x as f32;
+            a[3] += fy;
+        }
     }
-    let centroid: Vec<(f32, f32)> = (0..k)
-        .map(|l| {
-            let n = f64::from(count[l].max(1));
-            ((sum_x[l] / n) as f32, (sum_y[l] / n) as f32)
-        })
+    let count: Vec<u32> = first.iter().map(|a| a[0] as u32).collect();
+    let centroid: Vec<(f32, f32)> = first
+        .iter()
+        .map(|a| (a[2] / a[0].max(1.0), a[3] / a[0].max(1.0)))
         .collect();
-    let mean_grey: Vec<f32> = (0..k)
-        .map(|l| (sum_grey[l] / f64::from(count[l].max(1))) as f32)
-        .collect();
+    let mean_grey: Vec<f32> = first.iter().map(|a| a[1] / a[0].max(1.0)).collect();
     let gain = gain_image(&mean_grey, &centroid, w, h, config, downscale)?;
 
-    // The normalised image: grey for Canny, colour for Lab.
+    // The normalised image: grey for Canny, colour for Lab (float-to-integer casts saturate).
     let mut norm_grey = vec![0u8; w * h];
     let mut norm_bgr = vec![0u8; w * h * 3];
     let mut norm = vec![0f32; w * h];
-    for i in 0..w * h {
-        let f = gain[i];
-        let n = grey[i] * f;
+    for (i, ((&f, &g), px)) in gain.iter().zip(&grey).zip(bgr.chunks_exact(3)).enumerate() {
+        let n = g * f;
         norm[i] = n;
-        norm_grey[i] = (n * 128.0).round().clamp(0.0, 255.0) as u8;
-        for c in 0..3 {
-            norm_bgr[i * 3 + c] = (f32::from(bgr[i * 3 + c]) * f * 128.0)
-                .round()
-                .clamp(0.0, 255.0) as u8;
-        }
+        norm_grey[i] = (n * 128.0 + 0.5) as u8;
+        let scale = f * 128.0;
+        let out = &mut norm_bgr[i * 3..i * 3 + 3];
+        out[0] = (f32::from(px[0]) * scale + 0.5) as u8;
+        out[1] = (f32::from(px[1]) * scale + 0.5) as u8;
+        out[2] = (f32::from(px[2]) * scale + 0.5) as u8;
     }
     let edges = canny(&norm_grey, w, h, config)?;
     let lab = to_lab(&norm_bgr, w, h)?;
-
     let local = box5(&norm, w, h)?;
 
-    // Pass 2: the descriptors and the adjacency.
+    // Pass 2: the descriptors and the adjacency (boundary pixels counted once per pair, from
+    // the lower label, in runs along rows).
     let mut acc = vec![Accum::default(); k];
-    let mut adjacency: Vec<Vec<(u32, u32)>> = vec![Vec::new(); k];
+    let mut half: Vec<Vec<(u32, u32)>> = vec![Vec::new(); k];
     for y in 0..h {
+        let row = y * w;
+        let labels = &sp.labels[row..row + w];
+        let below = if y + 1 < h {
+            &sp.labels[row + w..row + 2 * w]
+        } else {
+            labels
+        };
+        let mut run: Option<(u32, u32, u32)> = None;
         for x in 0..w {
-            let i = y * w + x;
-            let l = sp.labels[i];
+            let i = row + x;
+            let l = labels[x];
             let a = &mut acc[l as usize];
-            let n = f64::from(norm[i]);
-            let fine = n - f64::from(local[i]);
-            a.sum += n;
-            a.fine2 += fine * fine;
-            a.gain2 += f64::from(gain[i]) * f64::from(gain[i]);
-            a.edges += u32::from(edges[i] != 0);
+            let n = norm[i];
+            let fine = n - local[i];
+            a.v[0] += n;
+            a.v[1] += fine * fine;
+            a.v[2] += gain[i] * gain[i];
+            a.v[3] += f32::from(u8::from(edges[i] != 0));
             for c in 0..3 {
-                a.lab[c] += f64::from(lab[i * 3 + c]);
-                a.bgr[c] += f64::from(bgr[i * 3 + c]);
+                a.v[4 + c] += f32::from(lab[i * 3 + c]);
+                a.v[7 + c] += f32::from(bgr[i * 3 + c]);
             }
-            if x + 1 < w && sp.labels[i + 1] != l {
-                touch(&mut adjacency, l, sp.labels[i + 1]);
+            if x + 1 < w && labels[x + 1] != l {
+                touch(&mut half, l, labels[x + 1], 1);
             }
-            if y + 1 < h && sp.labels[i + w] != l {
-                touch(&mut adjacency, l, sp.labels[i + w]);
-            }
+            let b = below[x];
+            let pair = (b != l).then(|| (l.min(b), l.max(b)));
+            run = match (run, pair) {
+                (Some((p, q, len)), Some((r, s))) if (p, q) == (r, s) => Some((p, q, len + 1)),
+                (previous, next) => {
+                    if let Some((p, q, len)) = previous {
+                        touch(&mut half, p, q, len);
+                    }
+                    next.map(|(r, s)| (r, s, 1))
+                }
+            };
+        }
+        if let Some((p, q, len)) = run {
+            touch(&mut half, p, q, len);
+        }
+    }
+    let mut adjacency: Vec<Vec<(u32, u32)>> = half.clone();
+    for (a, list) in half.iter().enumerate() {
+        for &(b, len) in list {
+            adjacency[b as usize].push((a as u32, len));
         }
     }
     // Pass 3: the histogram of intensity relative to the superpixel's mean (its texture,
     // independent of how brightly it is lit).
-    let inv_mean: Vec<f32> = (0..k)
+    let scale: Vec<f32> = (0..k)
         .map(|l| {
-            let m = acc[l].sum / f64::from(count[l].max(1));
+            let m = acc[l].v[0] / first[l][0].max(1.0);
             if m > 1e-6 {
-                (1.0 / m) as f32
+                BINS as f32 / (m * HIST_WIDTH)
             } else {
                 0.0
             }
         })
         .collect();
+    let offset = HIST_LOW / HIST_WIDTH * BINS as f32;
     for (&l, &n) in sp.labels.iter().zip(&norm) {
-        let r = n * inv_mean[l as usize];
-        let bin = ((r - HIST_LOW) / HIST_WIDTH * BINS as f32).clamp(0.0, (BINS - 1) as f32);
+        let bin = (n * scale[l as usize] - offset).clamp(0.0, (BINS - 1) as f32);
         acc[l as usize].hist[bin as usize] += 1;
     }
     // White sensor noise of standard deviation s adds 0.96 s^2 (the variance gain of x minus its
     // 5x5 mean) to the fine-grain variance, in normalised units times the gain squared.
-    let noise2 = 0.96 * config.sensor_noise_std * config.sensor_noise_std;
+    let noise2 = (0.96 * config.sensor_noise_std * config.sensor_noise_std) as f32;
     let stats = (0..k)
         .map(|l| acc[l].finish(count[l], centroid[l], noise2))
         .collect();
@@ -170,44 +191,38 @@ pub fn describe(
 const HIST_LOW: f32 = 0.7;
 const HIST_WIDTH: f32 = 0.6;
 
+/// Per-superpixel sums: normalised intensity, its fine-grain square, gain squared, edge
+/// pixels, Lab, BGR; and the histogram counts.
 #[derive(Debug, Clone, Default)]
 struct Accum {
-    sum: f64,
-    fine2: f64,
-    gain2: f64,
+    v: [f32; 10],
     hist: [u32; BINS],
-    edges: u32,
-    lab: [f64; 3],
-    bgr: [f64; 3],
 }
 
 impl Accum {
-    fn finish(&self, count: u32, centroid: (f32, f32), noise2: f64) -> SpStats {
-        let n = f64::from(count.max(1));
-        let mean = self.sum / n;
-        let fine2 = (self.fine2 / n - noise2 * self.gain2 / n).max(0.0);
-        let texture = if mean > 1e-6 {
-            fine2.sqrt() / mean
-        } else {
-            0.0
-        };
-        let total = self.bgr[0] + self.bgr[1] + self.bgr[2];
+    fn finish(&self, count: u32, centroid: (f32, f32), noise2: f32) -> SpStats {
+        let n = count.max(1) as f32;
+        let v = &self.v;
+        let mean = v[0] / n;
+        let fine2 = (v[1] / n - noise2 * v[2] / n).max(0.0);
+        let texture = if mean > 1e-6 { fine2.sqrt() / mean } else { 0.0 };
+        let total = v[7] + v[8] + v[9];
         let chroma = if total > 0.0 {
-            [(self.bgr[2] / total) as f32, (self.bgr[1] / total) as f32]
+            [v[9] / total, v[8] / total]
         } else {
             [1.0 / 3.0, 1.0 / 3.0]
         };
         let mut hist = [0.0f32; BINS];
         for (h, &c) in hist.iter_mut().zip(&self.hist) {
-            *h = (f64::from(c) / n) as f32;
+            *h = c as f32 / n;
         }
         SpStats {
             count,
             centroid,
-            intensity: mean as f32,
-            texture: texture as f32,
-            edges: (f64::from(self.edges) / n) as f32,
-            lab: self.lab.map(|v| (v / n) as f32),
+            intensity: mean,
+            texture,
+            edges: v[3] / n,
+            lab: [v[4] / n, v[5] / n, v[6] / n],
             chroma,
             hist,
         }
@@ -229,13 +244,13 @@ fn box5(image: &[f32], w: usize, h: usize) -> Result<Vec<f32>, PerceptionError> 
     Ok(out.data_typed::<f32>().cv("box filter")?.to_vec())
 }
 
-fn touch(adjacency: &mut [Vec<(u32, u32)>], a: u32, b: u32) {
-    for (from, to) in [(a, b), (b, a)] {
-        let list = &mut adjacency[from as usize];
-        match list.iter_mut().find(|(n, _)| *n == to) {
-            Some(entry) => entry.1 += 1,
-            None => list.push((to, 1)),
-        }
+/// Adds `len` boundary pixels between superpixels `a` and `b`, under the lower of the two.
+fn touch(half: &mut [Vec<(u32, u32)>], a: u32, b: u32, len: u32) {
+    let (lo, hi) = (a.min(b), a.max(b));
+    let list = &mut half[lo as usize];
+    match list.iter_mut().rev().find(|(n, _)| *n == hi) {
+        Some(entry) => entry.1 += len,
+        None => list.push((hi, len)),
     }
 }
 

@@ -315,8 +315,9 @@ impl RockSegmenter {
 }
 
 /// The rock superpixels as a 0/255 mask at the frame's resolution, with outlines smoothed by a
-/// Gaussian of `smoothing_px` (frame pixels) and a threshold at half: superpixel boundaries
-/// zig-zag at the pixel scale, which would inflate perimeters and deflate circularity.
+/// Gaussian-like filter of standard deviation `smoothing_px` (frame pixels) and a threshold at
+/// half: superpixel boundaries zig-zag at the pixel scale, which would inflate perimeters and
+/// deflate circularity.
 fn rock_mask(
     sp: &Superpixels,
     classes: &[SuperpixelClass],
@@ -351,18 +352,29 @@ fn rock_mask(
         )
         .cv("rock mask upsampling")?;
     }
-    let smooth = if smoothing_px > 0.0 {
-        let mut blurred = Mat::default();
-        imgproc::gaussian_blur(
+    // Two passes of a box filter whose width gives the Gaussian's variance: as smooth, and
+    // cheaper at this size.
+    let side = (((6.0 * smoothing_px * smoothing_px + 1.0).sqrt().round() as i32) | 1).max(1);
+    let smooth = if smoothing_px > 0.0 && side > 1 {
+        let mut once = Mat::default();
+        let mut twice = Mat::default();
+        imgproc::blur(
             &full,
-            &mut blurred,
-            Size::new(0, 0),
-            smoothing_px,
-            smoothing_px,
+            &mut once,
+            Size::new(side, side),
+            opencv::core::Point::new(-1, -1),
             BORDER_DEFAULT,
         )
         .cv("rock mask smoothing")?;
-        blurred
+        imgproc::blur(
+            &once,
+            &mut twice,
+            Size::new(side, side),
+            opencv::core::Point::new(-1, -1),
+            BORDER_DEFAULT,
+        )
+        .cv("rock mask smoothing")?;
+        twice
     } else {
         full
     };

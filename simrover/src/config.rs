@@ -704,6 +704,15 @@ impl SimConfig {
         c.range("obstacles.large_rock_radius_m", o.large_rock_radius_m);
         c.non_negative("obstacles.clearance_m", o.clearance_m);
         c.positive("obstacles.occupancy_resolution_m", o.occupancy_resolution_m);
+        if o.occupancy_resolution_m > 0.0
+            && (a.width_m / o.occupancy_resolution_m) * (a.height_m / o.occupancy_resolution_m)
+                > 5.0e7
+        {
+            c.fail(format!(
+                "obstacles.occupancy_resolution_m = {}: too many cells",
+                o.occupancy_resolution_m
+            ));
+        }
         if o.large_rocks > 1000 {
             c.fail("obstacles.large_rocks: at most 1000".to_string());
         }
@@ -716,7 +725,7 @@ impl SimConfig {
         }
         c.non_negative("regions.boundary_warp_m", r.boundary_warp_m);
         c.positive("regions.grid_m", r.grid_m);
-        if r.grid_m.is_finite() && r.grid_m > 0.0 {
+        if r.grid_m > 0.0 {
             let cells = (a.width_m / r.grid_m) * (a.height_m / r.grid_m);
             if cells > 5.0e7 {
                 c.fail(format!("regions.grid_m = {}: too many cells", r.grid_m));
@@ -726,6 +735,9 @@ impl SimConfig {
         c.non_negative("rocks.density_per_m2", k.density_per_m2);
         if k.density_per_m2 > 500.0 {
             c.fail("rocks.density_per_m2: at most 500".to_string());
+        }
+        if k.density_per_m2 * a.width_m * a.height_m > 1.0e6 {
+            c.fail("rocks.density_per_m2: at most a million rocks in the arena".to_string());
         }
         c.positive("rocks.grid_m", k.grid_m);
         c.non_negative("rocks.min_gap_m", k.min_gap_m);
@@ -772,6 +784,9 @@ impl SimConfig {
         }
         let p = &self.powder;
         c.positive("powder.patch_m", p.patch_m);
+        if p.patch_m > 0.0 && (a.width_m / p.patch_m) * (a.height_m / p.patch_m) > 1.0e7 {
+            c.fail(format!("powder.patch_m = {}: too many patches", p.patch_m));
+        }
         for (i, range) in p.quantity_ranges.iter().enumerate() {
             c.range(&format!("powder.quantity_ranges[{i}]"), *range);
             if range[0] < 0.0 || range[1] > 1.0 {
@@ -795,9 +810,9 @@ impl SimConfig {
             c.fail(format!("physics.dt_s = {dt}: between 0.0001 and 0.1"));
         }
         let m = &self.camera;
-        if m.width == 0 || m.height == 0 || m.width > 8192 || m.height > 8192 {
+        if m.width == 0 || m.height == 0 || m.width > 4096 || m.height > 4096 {
             c.fail(format!(
-                "camera: {}x{} pixels, each side between 1 and 8192",
+                "camera: {}x{} pixels, each side between 1 and 4096",
                 m.width, m.height
             ));
         }

@@ -363,8 +363,10 @@ impl MarsLab {
             .map_err(|e| SimError::Layout(format!("rendering: {e}")))
     }
 
-    /// A top-down picture of the whole lab at `px_per_m` (regions, powder, obstacles, rocks, the
-    /// rover and its camera footprint); see [`crate::lab_map`].
+    /// A top-down picture of the whole lab at `px_per_m` (clamped to 5..400; regions, powder,
+    /// obstacles, rocks, the rover and its camera footprint), image rows downwards and world y
+    /// upwards (see [`crate::world_to_map_px`]; colours in [`crate::location_colour`],
+    /// [`crate::rock_colour`], [`crate::obstacle_colour`], [`crate::footprint_colour`]).
     pub fn lab_map(&self, px_per_m: f64) -> image::RgbImage {
         crate::map::draw(self, px_per_m)
     }

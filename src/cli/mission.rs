@@ -82,7 +82,10 @@ pub struct MarsLabArgs {
 
 fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
     PolicyKind::parse(name.trim()).ok_or_else(|| {
-        anyhow!("unknown policy `{}` (known: random, fixed, greedy, mcts)", name.trim())
+        anyhow!(
+            "unknown policy `{}` (known: random, fixed, greedy, mcts)",
+            name.trim()
+        )
     })
 }
 
@@ -96,7 +99,12 @@ struct Outcome {
 }
 
 /// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
-fn fly(file: &MissionFile, policy: PolicyKind, lab_seed: u64, trial_seed: u64) -> anyhow::Result<Outcome> {
+fn fly(
+    file: &MissionFile,
+    policy: PolicyKind,
+    lab_seed: u64,
+    trial_seed: u64,
+) -> anyhow::Result<Outcome> {
     let mut lab = MarsLab::new(file.sim.clone(), lab_seed)
         .with_context(|| format!("building the Mars Lab with seed {lab_seed}"))?;
     let net = mars_network()?;
@@ -142,7 +150,8 @@ fn fly(file: &MissionFile, policy: PolicyKind, lab_seed: u64, trial_seed: u64) -
     let truth: Vec<Option<usize>> = (0..setup.setting.config.cells())
         .map(|i| {
             let (cx, cy) = ((i % g) as f64 + 0.5, (i / g) as f64 + 0.5);
-            lab.location_at(cx * cell, cy * cell).map(LocationType::index)
+            lab.location_at(cx * cell, cy * cell)
+                .map(LocationType::index)
         })
         .collect();
     let scored: Vec<f64> = truth
@@ -188,7 +197,8 @@ fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Resu
         let p = step.observed_from;
         path.push((p.x_m, p.y_m));
         let (w, h) = (f64::from(cam.width), f64::from(cam.height));
-        let corners = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(u, v)| cam.pixel_to_world(p, u, v));
+        let corners =
+            [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(u, v)| cam.pixel_to_world(p, u, v));
         footprints.push((corners, step.action.sensor == Sensor::Uv));
     }
     let cells = outcome.log.belief.grid() * outcome.log.belief.rows();
@@ -197,7 +207,9 @@ fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Resu
         cell_m: file.mission.cell_size_m,
         grid_width: outcome.log.belief.grid(),
         truth: outcome.truth.clone(),
-        belief: (0..cells).map(|i| *outcome.log.belief.probabilities(i)).collect(),
+        belief: (0..cells)
+            .map(|i| *outcome.log.belief.probabilities(i))
+            .collect(),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
         obstacles,
         path,
@@ -216,7 +228,11 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let outcome = fly(&file, policy, args.seed, args.seed).input()?;
     let wall_s = wall.elapsed().as_secs_f64();
     let log = &outcome.log;
-    let cameras = log.steps.iter().filter(|s| s.action.sensor == Sensor::Camera).count();
+    let cameras = log
+        .steps
+        .iter()
+        .filter(|s| s.action.sensor == Sensor::Camera)
+        .count();
     let uvs = log.steps.len() - cameras;
     let t = log.timings;
     let doc = serde_json::json!({
@@ -253,17 +269,52 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         .runtime()?;
     let title = format!(
         "{} mission, seed {}: {:.1} nats, recognition {:.3}, {} camera + {} UV actions",
-        policy.name(), args.seed, log.info_gain(), outcome.recognition, cameras, uvs
+        policy.name(),
+        args.seed,
+        log.info_gain(),
+        outcome.recognition,
+        cameras,
+        uvs
     );
-    mission_map_png(&args.out.join("report.png"), &picture(&file, &outcome, title).runtime()?)
-        .runtime()?;
+    mission_map_png(
+        &args.out.join("report.png"),
+        &picture(&file, &outcome, title).runtime()?,
+    )
+    .runtime()?;
     let mut out = std::io::stdout().lock();
-    writeln!(out, "mission: {} planner, seed {}, budget {}", policy.name(), args.seed, file.mission.budget).runtime()?;
-    writeln!(out, "ended:   {} after {} actions ({cameras} camera, {uvs} UV), {} of {} spent", end_text(&log.end), log.steps.len(), log.spent, file.mission.budget).runtime()?;
-    writeln!(out, "learned: {:.2} nats of information, recognition score {:.4}, {} rocks registered", log.info_gain(), outcome.recognition, log.rocks_known).runtime()?;
+    writeln!(
+        out,
+        "mission: {} planner, seed {}, budget {}",
+        policy.name(),
+        args.seed,
+        file.mission.budget
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "ended:   {} after {} actions ({cameras} camera, {uvs} UV), {} of {} spent",
+        end_text(&log.end),
+        log.steps.len(),
+        log.spent,
+        file.mission.budget
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "learned: {:.2} nats of information, recognition score {:.4}, {} rocks registered",
+        log.info_gain(),
+        outcome.recognition,
+        log.rocks_known
+    )
+    .runtime()?;
     writeln!(out, "safety:  {} collisions", outcome.collisions).runtime()?;
     writeln!(out, "time:    {wall_s:.1} s wall for {:.1} s on the rover clock ({:.1}x); planning {:.1} s, perception {:.1} s, driving {:.1} s, capture {:.1} s", t.rover_s, t.rover_s / wall_s.max(1e-9), t.planning_s, t.perception_s, t.drive_s, t.capture_s).runtime()?;
-    writeln!(out, "results in {} (summary.json, report.png)", args.out.display()).runtime()?;
+    writeln!(
+        out,
+        "results in {} (summary.json, report.png)",
+        args.out.display()
+    )
+    .runtime()?;
     Ok(())
 }
 
@@ -305,15 +356,41 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for (t, p, r) in results {
         let o = r.runtime()?;
-        rows.push((t, p, o.log.info_gain(), o.recognition, o.collisions, o.log.spent, end_text(&o.log.end)));
+        rows.push((
+            t,
+            p,
+            o.log.info_gain(),
+            o.recognition,
+            o.collisions,
+            o.log.spent,
+            end_text(&o.log.end),
+        ));
     }
     let csv_path = args.out.join("trials.csv");
     let mut w = csv::Writer::from_path(&csv_path)
         .with_context(|| format!("writing {}", csv_path.display()))
         .runtime()?;
-    w.write_record(["trial", "policy", "info_gain_nats", "recognition", "collisions", "spent", "end"]).runtime()?;
+    w.write_record([
+        "trial",
+        "policy",
+        "info_gain_nats",
+        "recognition",
+        "collisions",
+        "spent",
+        "end",
+    ])
+    .runtime()?;
     for (t, p, g, r, c, s, e) in &rows {
-        w.write_record([t.to_string(), p.name().to_string(), format!("{g:.6}"), format!("{r:.6}"), c.to_string(), s.to_string(), e.clone()]).runtime()?;
+        w.write_record([
+            t.to_string(),
+            p.name().to_string(),
+            format!("{g:.6}"),
+            format!("{r:.6}"),
+            c.to_string(),
+            s.to_string(),
+            e.clone(),
+        ])
+        .runtime()?;
     }
     w.flush().runtime()?;
     let metric = |p: PolicyKind, k: usize| -> Vec<f64> {
@@ -330,11 +407,20 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
         "{} trials from random start poses (the same for every policy), budget {}, camera cost {}, UV cost {}, seed {}.\n\n",
         args.trials, file.mission.budget, file.mission.camera_cost, file.mission.uv_cost, args.seed
     ));
-    md.push_str("| Policy | Information Gain | Recognition Score | collisions |\n|---|---|---|---|\n");
+    md.push_str(
+        "| Policy | Information Gain | Recognition Score | collisions |\n|---|---|---|---|\n",
+    );
     for &p in &policies {
         let (g, r) = (summary(&metric(p, 0)), summary(&metric(p, 1)));
         let c: usize = rows.iter().filter(|x| x.1 == p).map(|x| x.4).sum();
-        md.push_str(&format!("| {} | {:.2} ({:.2}) | {:.4} ({:.4}) | {c} |\n", p.name(), g.mean, g.sd, r.mean, r.sd));
+        md.push_str(&format!(
+            "| {} | {:.2} ({:.2}) | {:.4} ({:.4}) | {c} |\n",
+            p.name(),
+            g.mean,
+            g.sd,
+            r.mean,
+            r.sd
+        ));
     }
     if policies.contains(&PolicyKind::Mcts) {
         md.push_str("\nEach baseline against MCTS (paired t-test over trials; d = (mean baseline - mean MCTS) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n");
@@ -342,7 +428,14 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             let g = paired_comparison(&metric(p, 0), &metric(PolicyKind::Mcts, 0));
             let r = paired_comparison(&metric(p, 1), &metric(PolicyKind::Mcts, 1));
             if let (Ok(g), Ok(r)) = (g, r) {
-                md.push_str(&format!("| {} | {:.3} | {:.2} | {:.3} | {:.2} |\n", p.name(), g.p_two_sided, g.cohens_d, r.p_two_sided, r.cohens_d));
+                md.push_str(&format!(
+                    "| {} | {:.3} | {:.2} | {:.3} | {:.2} |\n",
+                    p.name(),
+                    g.p_two_sided,
+                    g.cohens_d,
+                    r.p_two_sided,
+                    r.cohens_d
+                ));
             }
         }
     }

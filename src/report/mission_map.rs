@@ -66,7 +66,10 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
     let label = (FONT, 15).into_font();
     let panels = [
         (MARGIN + 30, "ground truth: location types"),
-        (2 * MARGIN + 30 + panel_h, "final belief: most likely type, paler = less confident"),
+        (
+            2 * MARGIN + 30 + panel_h,
+            "final belief: most likely type, paler = less confident",
+        ),
     ];
     for (panel, (top, caption)) in panels.iter().enumerate() {
         let to_px = |x: f64, y: f64| {
@@ -88,22 +91,32 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
                     }
                 } else {
                     let p = picture.belief[i];
-                    let (best, pb) = p
-                        .iter()
-                        .enumerate()
-                        .fold((0, 0.0), |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc });
-                    blend(TYPE_COLOURS[best], (pb - 1.0 / 3.0) / (2.0 / 3.0) * 0.85 + 0.15)
+                    let (best, pb) =
+                        p.iter().enumerate().fold(
+                            (0, 0.0),
+                            |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc },
+                        );
+                    blend(
+                        TYPE_COLOURS[best],
+                        (pb - 1.0 / 3.0) / (2.0 / 3.0) * 0.85 + 0.15,
+                    )
                 };
                 let (x0, y0) = (col as f64 * picture.cell_m, row as f64 * picture.cell_m);
                 let x1 = (x0 + picture.cell_m).min(picture.arena_m.0);
                 let y1 = (y0 + picture.cell_m).min(picture.arena_m.1);
-                root.draw(&Rectangle::new([to_px(x0, y1), to_px(x1, y0)], colour.filled()))
-                    .with_context(|| format!("drawing {}", path.display()))?;
+                root.draw(&Rectangle::new(
+                    [to_px(x0, y1), to_px(x1, y0)],
+                    colour.filled(),
+                ))
+                .with_context(|| format!("drawing {}", path.display()))?;
             }
         }
         for &(x, y, s) in &picture.obstacles {
-            root.draw(&Rectangle::new([to_px(x, y + s), to_px(x + s, y)], RED.filled()))
-                .with_context(|| format!("drawing {}", path.display()))?;
+            root.draw(&Rectangle::new(
+                [to_px(x, y + s), to_px(x + s, y)],
+                RED.filled(),
+            ))
+            .with_context(|| format!("drawing {}", path.display()))?;
         }
         // Footprints: green where a camera and a UV footprint coincide.
         for (k, (corners, uv)) in picture.footprints.iter().enumerate() {
@@ -141,7 +154,7 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
         .with_context(|| format!("drawing {}", path.display()))?;
     }
     // Legend.
-    let y = (2 * panel_h + 3 * MARGIN + 30) as i32;
+    let y = 2 * panel_h + 3 * MARGIN + 30;
     let mut x = MARGIN;
     let items: Vec<(RGBColor, String)> = (0..3)
         .map(|k| (TYPE_COLOURS[k], picture.type_names[k].clone()))

@@ -76,7 +76,7 @@ impl MissionSetup {
             return bad("cell_size_m", "must be positive".into());
         }
         let side = (config.cell_size_m / config.rock_cell_m).round();
-        if !(side >= 1.0 && side <= 64.0) {
+        if !(1.0..=64.0).contains(&side) {
             return bad(
                 "rock_cell_m",
                 format!("gives {side} rock cells per location cell (1 to 64 allowed)"),
@@ -96,7 +96,6 @@ impl MissionSetup {
             grid_rows: Some((arena_m.1 / config.cell_size_m).ceil() as usize),
             region_cells: 1,
             rock_cells_per_cell: side as usize,
-            rock_density: config.rock_density,
             camera_width_rock_cells: (width_m / rock).round().max(1.0) as usize,
             camera_depth_rock_cells: (depth_m / rock).round().max(1.0) as usize,
             camera_near_rock_cells: ((camera.centre_x_m - depth_m / 2.0) / rock).max(0.0),
@@ -107,7 +106,7 @@ impl MissionSetup {
             kernel: config.kernel,
             greedy_samples: config.greedy_samples,
             mcts: config.mcts,
-            ..MarsConfig::default()
+            rock_density: config.rock_density,
         };
         let model = MarsModel::new(network)?;
         let mut setting = MarsSetting::new(mars, model)?;
@@ -117,7 +116,7 @@ impl MissionSetup {
             let next = motion.apply(pose);
             safety.motion_is_safe(centre(pose), centre(next))
         });
-        let segmenter = RockSegmenter::new(config.perception.clone(), ground)?;
+        let segmenter = RockSegmenter::new(config.perception, ground)?;
         Ok(Self {
             config,
             setting,
@@ -263,11 +262,7 @@ impl MissionLog {
 }
 
 /// Captures a frame with the lamp in the given state, retrying dropped frames.
-fn capture<R: Rover + ?Sized>(
-    rover: &mut R,
-    uv: bool,
-    attempts: u32,
-) -> Result<Frame, HalError> {
+fn capture<R: Rover + ?Sized>(rover: &mut R, uv: bool, attempts: u32) -> Result<Frame, HalError> {
     rover.set_uv(uv)?;
     let mut last = None;
     for _ in 0..attempts.max(1) {
@@ -347,24 +342,51 @@ pub fn run_mission<R: Rover + ?Sized>(
         Ok((pose, _)) if pose.is_finite() => pose,
         Ok(_) => {
             let end = MissionEnd::HalFailure("localisation: non-finite pose".to_string());
-            let start = GridPose { x: 0, y: 0, heading: 0 };
-            return finish(rover, start, steps, end, belief, remaining, &registry, timings);
+            let start = GridPose {
+                x: 0,
+                y: 0,
+                heading: 0,
+            };
+            return finish(
+                rover, start, steps, end, belief, remaining, &registry, timings,
+            );
         }
         Err(e) => {
-            let start = GridPose { x: 0, y: 0, heading: 0 };
+            let start = GridPose {
+                x: 0,
+                y: 0,
+                heading: 0,
+            };
             let end = MissionEnd::HalFailure(e.to_string());
-            return finish(rover, start, steps, end, belief, remaining, &registry, timings);
+            return finish(
+                rover, start, steps, end, belief, remaining, &registry, timings,
+            );
         }
     };
     let Some(start) = setup.nearest_safe_pose(here) else {
-        let start = GridPose { x: 0, y: 0, heading: 0 };
-        return finish(rover, start, steps, MissionEnd::NoFeasibleAction, belief, remaining, &registry, timings);
+        let start = GridPose {
+            x: 0,
+            y: 0,
+            heading: 0,
+        };
+        return finish(
+            rover,
+            start,
+            steps,
+            MissionEnd::NoFeasibleAction,
+            belief,
+            remaining,
+            &registry,
+            timings,
+        );
     };
     let t = Instant::now();
     if let Err(e) = control::drive_to(rover, setup.world_pose(start), &setup.config.drive) {
         timings.drive_s += t.elapsed().as_secs_f64();
         let end = MissionEnd::HalFailure(format!("driving to the start pose: {e}"));
-        return finish(rover, start, steps, end, belief, remaining, &registry, timings);
+        return finish(
+            rover, start, steps, end, belief, remaining, &registry, timings,
+        );
     }
     timings.drive_s += t.elapsed().as_secs_f64();
 
@@ -374,7 +396,9 @@ pub fn run_mission<R: Rover + ?Sized>(
         if remaining == 0 {
             break MissionEnd::BudgetSpent;
         }
-        setup.setting.feasible_actions(lattice, remaining, &mut feasible);
+        setup
+            .setting
+            .feasible_actions(lattice, remaining, &mut feasible);
         if feasible.is_empty() {
             break MissionEnd::NoFeasibleAction;
         }
@@ -407,7 +431,11 @@ pub fn run_mission<R: Rover + ?Sized>(
             Err(e) => break MissionEnd::HalFailure(e.to_string()),
         };
         let t = Instant::now();
-        let frame = capture(rover, action.sensor == Sensor::Uv, setup.config.capture_attempts);
+        let frame = capture(
+            rover,
+            action.sensor == Sensor::Uv,
+            setup.config.capture_attempts,
+        );
         timings.capture_s += t.elapsed().as_secs_f64();
         let mut record = StepRecord {
             action,
@@ -434,7 +462,12 @@ pub fn run_mission<R: Rover + ?Sized>(
         let observation = frame.and_then(|frame| match action.sensor {
             Sensor::Camera => match setup.segmenter.detect(&frame, &setup.camera) {
                 Ok(seg) => {
-                    let whole: Vec<_> = seg.rocks.iter().filter(|r| !r.touches_border).cloned().collect();
+                    let whole: Vec<_> = seg
+                        .rocks
+                        .iter()
+                        .filter(|r| !r.touches_border)
+                        .cloned()
+                        .collect();
                     let positions = rock_ground_positions(&whole, &setup.camera, observed_from);
                     let mut rocks = Vec::new();
                     for (rock, (x, y)) in whole.iter().zip(positions) {
@@ -459,7 +492,10 @@ pub fn run_mission<R: Rover + ?Sized>(
                         }
                     }
                     record.rocks = rocks.len();
-                    Some(MarsObservation::Camera { pose: lattice, rocks })
+                    Some(MarsObservation::Camera {
+                        pose: lattice,
+                        rocks,
+                    })
                 }
                 Err(e) => {
                     record.note = Some(format!("image not usable: {e}"));
@@ -470,10 +506,13 @@ pub fn run_mission<R: Rover + ?Sized>(
                 Ok(reading) => {
                     let level = reading.level.index() as u8;
                     record.uv_level = Some(level);
-                    setup.setting.uv_cell(lattice).map(|cell| MarsObservation::Uv {
-                        cell: cell as u32,
-                        reading: level,
-                    })
+                    setup
+                        .setting
+                        .uv_cell(lattice)
+                        .map(|cell| MarsObservation::Uv {
+                            cell: cell as u32,
+                            reading: level,
+                        })
                 }
                 Err(e) => {
                     record.note = Some(format!("UV frame not usable: {e}"));
@@ -496,5 +535,7 @@ pub fn run_mission<R: Rover + ?Sized>(
             ));
         }
     };
-    finish(rover, start, steps, end, belief, remaining, &registry, timings)
+    finish(
+        rover, start, steps, end, belief, remaining, &registry, timings,
+    )
 }

@@ -85,7 +85,10 @@ mod tests {
             return None;
         }
         let (cx, cy) = ((x / 0.4) as u32, (y / 0.4) as u32);
-        let (bx, by) = (((x - f64::from(cx) * 0.4) / 0.02) as u16, ((y - f64::from(cy) * 0.4) / 0.02) as u16);
+        let (bx, by) = (
+            ((x - f64::from(cx) * 0.4) / 0.02) as u16,
+            ((y - f64::from(cy) * 0.4) / 0.02) as u16,
+        );
         Some(MapPlacement {
             cell: cy * 10 + cx,
             bit: by * 20 + bx,

@@ -56,7 +56,8 @@ pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConf
     let mut labels = vec![0u32; n];
     let mut dist = vec![f32::INFINITY; n];
     let mut dx2 = Vec::with_capacity(2 * reach as usize + 1);
-    for _ in 0..config.iterations.max(1) {
+    let iterations = config.iterations.max(1);
+    for iteration in 0..iterations {
         dist.fill(f32::INFINITY);
         for (ci, c) in centres.iter().enumerate() {
             let colour_weight = if adaptive {
@@ -102,7 +103,10 @@ pub(super) fn compute(lab: &[u8], width: usize, height: usize, config: &SlicConf
                 }
             }
         }
-        update(&planes, width, &labels, &mut centres, &mut max_colour2);
+        // The centres after the last assignment are not needed.
+        if iteration + 1 < iterations {
+            update(&planes, width, &labels, &mut centres, &mut max_colour2);
+        }
     }
     let min_size = ((step_x * step_y) / 4.0) as usize;
     let labels = enforce_connectivity(&labels, width, height, min_size);
@@ -177,9 +181,7 @@ fn update(
             let c = &centres[ci];
             let (l, a, b) = (pl[x], pa[x], pb[x]);
             let d = (l - c.l) * (l - c.l) + (a - c.a) * (a - c.a) + (b - c.b) * (b - c.b);
-            if d > max_colour2[ci] {
-                max_colour2[ci] = d;
-            }
+            max_colour2[ci] = max_colour2[ci].max(d);
             let s = &mut sums[ci];
             s[0] += l;
             s[1] += a;
@@ -203,56 +205,85 @@ fn update(
     }
 }
 
-/// Relabels 4-connected fragments, merging those of at most `min_size` pixels into the label of
-/// a neighbour met earlier in raster order (Achanta's reference connectivity step).
+/// Relabels 4-connected fragments, merging those of at most `min_size` pixels into the fragment
+/// left of or above their first pixel in raster order (Achanta's rule), by two-pass connected
+/// component labelling with union-find.
 fn enforce_connectivity(labels: &[u32], width: usize, height: usize, min_size: usize) -> Vec<u32> {
-    const UNSET: u32 = u32::MAX;
     let n = width * height;
-    let mut out = vec![UNSET; n];
-    let mut next = 0u32;
-    let mut segment: Vec<usize> = Vec::new();
-    for start in 0..n {
-        if out[start] != UNSET {
-            continue;
+    let mut comp = vec![0u32; n];
+    let mut parent: Vec<u32> = Vec::new();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[x as usize];
+            parent[x as usize] = parent[p as usize];
+            x = p;
         }
-        let (sx, sy) = (start % width, start / width);
-        let neighbour_label = [(sx > 0).then(|| start - 1), (sy > 0).then(|| start - width)]
-            .into_iter()
-            .flatten()
-            .map(|j| out[j])
-            .find(|&l| l != UNSET);
-        let original = labels[start];
-        segment.clear();
-        segment.push(start);
-        out[start] = next;
-        let mut head = 0;
-        while head < segment.len() {
-            let i = segment[head];
-            head += 1;
-            let (x, y) = (i % width, i / width);
-            let candidates = [
-                (x > 0).then(|| i - 1),
-                (x + 1 < width).then(|| i + 1),
-                (y > 0).then(|| i - width),
-                (y + 1 < height).then(|| i + width),
-            ];
-            for j in candidates.into_iter().flatten() {
-                if out[j] == UNSET && labels[j] == original {
-                    out[j] = next;
-                    segment.push(j);
+        x
+    }
+    for y in 0..height {
+        let row = y * width;
+        for x in 0..width {
+            let i = row + x;
+            let l = labels[i];
+            let left = x > 0 && labels[i - 1] == l;
+            let up = y > 0 && labels[i - width] == l;
+            comp[i] = match (left, up) {
+                (true, true) => {
+                    let (a, b) = (find(&mut parent, comp[i - 1]), find(&mut parent, comp[i - width]));
+                    if a != b {
+                        let (lo, hi) = (a.min(b), a.max(b));
+                        parent[hi as usize] = lo;
+                    }
+                    a.min(b)
                 }
-            }
-        }
-        match neighbour_label {
-            Some(l) if segment.len() <= min_size => {
-                for &i in &segment {
-                    out[i] = l;
+                (true, false) => comp[i - 1],
+                (false, true) => comp[i - width],
+                (false, false) => {
+                    let id = parent.len() as u32;
+                    parent.push(id);
+                    id
                 }
-            }
-            _ => next += 1,
+            };
         }
     }
-    out
+    // Dense component numbers in the order of their first pixel, their sizes and the
+    // neighbouring component (left of, else above, the first pixel).
+    let mut dense = vec![u32::MAX; parent.len()];
+    let mut size: Vec<usize> = Vec::new();
+    let mut neighbour: Vec<Option<u32>> = Vec::new();
+    for i in 0..n {
+        let root = find(&mut parent, comp[i]) as usize;
+        if dense[root] == u32::MAX {
+            dense[root] = size.len() as u32;
+            size.push(0);
+            let (x, y) = (i % width, i / width);
+            let before = if x > 0 {
+                Some(i - 1)
+            } else if y > 0 {
+                Some(i - width)
+            } else {
+                None
+            };
+            neighbour.push(before.map(|j| comp[j]));
+        }
+        let d = dense[root];
+        comp[i] = d;
+        size[d as usize] += 1;
+    }
+    // Small fragments take the final label of their neighbour, which comes earlier in raster
+    // order and so is already final.
+    let mut final_label = vec![0u32; size.len()];
+    let mut next = 0u32;
+    for c in 0..size.len() {
+        final_label[c] = match neighbour[c] {
+            Some(nb) if size[c] <= min_size => final_label[nb as usize],
+            _ => {
+                next += 1;
+                next - 1
+            }
+        };
+    }
+    comp.iter().map(|&c| final_label[c as usize]).collect()
 }
 
 #[cfg(test)]
