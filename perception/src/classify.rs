@@ -106,7 +106,10 @@ impl GroundModel {
                 *h /= total;
             }
         }
-        let distances = stats.iter().map(|s| histogram_statistic(s, &hist)).collect();
+        let distances = stats
+            .iter()
+            .map(|s| histogram_statistic(s, &hist))
+            .collect();
         Self {
             intensity: Robust::of(pick(|s| s.intensity), 0.02, 0.0),
             texture: Robust::of(pick(|s| s.texture), 0.001, 0.05),
@@ -317,14 +320,19 @@ mod tests {
 
     #[test]
     fn thresholds_then_the_vote_follow_the_most_correlated_neighbour() {
-        // Ten ground superpixels (0..10) with a little spread, a rock (10), a shadow (11), and an
-        // uncertain one (12) between the rock and a ground superpixel whose histogram it shares.
+        // Ten ground superpixels (0..10) with a little spread, a bright smooth rock (10), a
+        // shadow (11), and a tiny superpixel (12) between the rock and a ground superpixel,
+        // with the rock's histogram but otherwise close to ground.
         let mut all: Vec<SpStats> = (0..10)
             .map(|i| stats(1.0 + 0.01 * (i as f32 - 4.5), 0.1, 0.45, 8))
             .collect();
-        all.push(stats(1.4, 0.03, 0.40, 11));
-        all.push(stats(0.55, 0.1, 0.45, 4));
-        all.push(stats(1.1, 0.1, 0.45, 11));
+        all.push(stats(1.6, 0.03, 0.40, 9));
+        all.push(stats(0.55, 0.1, 0.45, 8));
+        // A single pixel's worth of histogram evidence: not enough to be rock by itself.
+        all.push(SpStats {
+            count: 1,
+            ..stats(1.25, 0.1, 0.45, 9)
+        });
         let mut adjacency = vec![Vec::new(); all.len()];
         for (a, b, len) in [(12, 10, 10), (12, 3, 10), (10, 3, 5), (11, 4, 5)] {
             adjacency[a].push((b as u32, len));
@@ -335,13 +343,22 @@ mod tests {
             adjacency,
             gain: Vec::new(),
         };
-        let config = ClassifyConfig::default();
+        let config = ClassifyConfig {
+            rock_score_min: 60.0,
+            ground_score_max: 5.0,
+            ..ClassifyConfig::default()
+        };
         let model = GroundModel::self_calibrated(&desc, &config);
-        let d = model.dissimilarity(&desc.stats[12]);
-        assert!(
-            d > config.ground_score_max as f32 && d < config.rock_score_min as f32,
-            "superpixel 12 must be uncertain, dissimilarity {d}"
+        let (d_rock, d_mid) = (
+            model.dissimilarity(&desc.stats[10]),
+            model.dissimilarity(&desc.stats[12]),
         );
+        assert!(d_rock >= 60.0, "the rock is rock by threshold: {d_rock}");
+        assert!(
+            d_mid > 5.0 && d_mid < 60.0,
+            "superpixel 12 must be uncertain: {d_mid}"
+        );
+        assert_eq!(model.threshold_class(&desc.stats[12], &config), None);
         let class = classify(&desc, &model, &config);
         assert!(class[..10].iter().all(|&c| c == SuperpixelClass::Ground));
         assert_eq!(class[10], SuperpixelClass::Rock);
@@ -350,6 +367,13 @@ mod tests {
             class[12],
             SuperpixelClass::Rock,
             "its histogram correlates with the rock's, not the ground's"
+        );
+        // Without the rock next to it, it follows the ground.
+        let mut alone = desc.clone();
+        alone.adjacency[12].retain(|&(j, _)| j != 10);
+        assert_eq!(
+            classify(&alone, &model, &config)[12],
+            SuperpixelClass::Ground
         );
     }
 }

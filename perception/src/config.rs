@@ -50,28 +50,26 @@ pub struct SlicConfig {
 }
 
 impl SlicConfig {
-    /// The reference: OpenCV SLICO at full resolution, 16-pixel regions, 10 iterations.
+    /// The reference: OpenCV SLICO at full resolution, 10-pixel regions (OpenCV's default),
+    /// 10 iterations.
     pub fn reference() -> Self {
         Self {
             backend: SuperpixelBackend::OpenCv,
             algorithm: SlicAlgorithm::Slico,
-            region_size_px: 16,
+            region_size_px: 10,
             ruler: 10.0,
             iterations: 10,
             downscale: 1,
         }
     }
 
-    /// The rover's default: the Rust SLICO kernel at half resolution (8-pixel regions there,
-    /// the same superpixels per frame as the reference), 5 iterations.
+    /// The rover's default: this crate's Rust SLICO kernel with the reference's resolution and
+    /// regions, and 3 iterations (where the reference's segmentation quality already holds).
     pub fn fast() -> Self {
         Self {
             backend: SuperpixelBackend::Rust,
-            algorithm: SlicAlgorithm::Slico,
-            region_size_px: 8,
-            ruler: 10.0,
-            iterations: 5,
-            downscale: 2,
+            iterations: 3,
+            ..Self::reference()
         }
     }
 }
@@ -143,7 +141,7 @@ impl Default for RockConfig {
     fn default() -> Self {
         Self {
             min_area_px: 200,
-            outline_smoothing_px: 5.0,
+            outline_smoothing_px: 4.0,
             ground_albedo: 0.48,
         }
     }

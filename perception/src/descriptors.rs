@@ -6,7 +6,7 @@
 //! frame, whatever the sun, the lamp's fall-off or the exposure; shadows stay darker, because
 //! they are outliers of the fit. The descriptors are computed on the normalised image.
 
-use opencv::core::{Mat, Size, BORDER_DEFAULT, CV_32F};
+use opencv::core::{Mat, Size, BORDER_DEFAULT};
 use opencv::imgproc;
 use opencv::prelude::*;
 
@@ -32,9 +32,10 @@ pub struct SpStats {
     pub texture: f32,
     /// Fraction of pixels on a Canny edge.
     pub edges: f32,
-    /// Mean CIE Lab colour of the normalised image (OpenCV's 8-bit scaling).
+    /// CIE Lab of the superpixel's mean normalised colour (OpenCV's 8-bit scaling: L 0..255,
+    /// a and b offset by 128).
     pub lab: [f32; 3],
-    /// Mean red and green chromaticity of the raw image (independent of the illumination).
+    /// Mean red and green chromaticity (independent of the illumination).
     pub chroma: [f32; 2],
     /// Normalised histogram of the intensity relative to the superpixel's mean, over
     /// `[0.7, 1.3)`: the shape of its texture.
@@ -48,7 +49,8 @@ pub struct Descriptors {
     pub stats: Vec<SpStats>,
     /// For each superpixel, its neighbours and the length of the shared boundary, pixels.
     pub adjacency: Vec<Vec<(u32, u32)>>,
-    /// Per working-image pixel, the factor that normalises its luma (`1 / illumination`).
+    /// Per superpixel, the factor that normalises its luma (`1 / illumination` at its
+    /// centroid; the illumination is smooth, so one factor serves all its pixels).
     pub gain: Vec<f32>,
 }
 
@@ -66,15 +68,20 @@ pub fn describe(
 ) -> Result<Descriptors, PerceptionError> {
     let (w, h) = (sp.width, sp.height);
     let k = sp.count;
-    let grey: Vec<f32> = bgr.chunks_exact(3).map(luma).collect();
-    // Pass 1: mean brightness and centroid of each superpixel.
+    // Pass 1: luma, and the mean luma and centroid of each superpixel.
+    let mut grey = vec![0f32; w * h];
     let mut first = vec![[0.0f32; 4]; k];
-    for (y, (labels, g)) in sp.labels.chunks_exact(w).zip(grey.chunks_exact(w)).enumerate() {
+    for y in 0..h {
+        let row = y * w;
+        let labels = &sp.labels[row..row + w];
+        let px = &bgr[row * 3..(row + w) * 3];
+        let out = &mut grey[row..row + w];
         let fy = y as f32;
-        for (x, (&l, &g)) in labels.iter().zip(g).enumerate() {
+        for (x, ((&l, p), g)) in labels.iter().zip(px.chunks_exact(3)).zip(out).enumerate() {
+            *g = luma(p);
             let a = &mut first[l as usize];
             a[0] += 1.0;
-            a[1] += g;
+            a[1] += *g;
             a[2] += x as f32;
             a[3] += fy;
         }
@@ -85,28 +92,38 @@ pub fn describe(
         .map(|a| (a[2] / a[0].max(1.0), a[3] / a[0].max(1.0)))
         .collect();
     let mean_grey: Vec<f32> = first.iter().map(|a| a[1] / a[0].max(1.0)).collect();
-    let gain = gain_image(&mean_grey, &centroid, w, h, config, downscale)?;
+    let gain = superpixel_gain(&mean_grey, &centroid, w, h, config, downscale);
 
-    // The normalised image: grey for Canny, colour for Lab (float-to-integer casts saturate).
-    let mut norm_grey = vec![0u8; w * h];
-    let mut norm_bgr = vec![0u8; w * h * 3];
+    // The normalised intensity, and its 8-bit copy for Canny (bare ground at 128; float to
+    // integer casts saturate).
     let mut norm = vec![0f32; w * h];
-    for (i, ((&f, &g), px)) in gain.iter().zip(&grey).zip(bgr.chunks_exact(3)).enumerate() {
-        let n = g * f;
-        norm[i] = n;
-        norm_grey[i] = (n * 128.0 + 0.5) as u8;
-        let scale = f * 128.0;
-        let out = &mut norm_bgr[i * 3..i * 3 + 3];
-        out[0] = (f32::from(px[0]) * scale + 0.5) as u8;
-        out[1] = (f32::from(px[1]) * scale + 0.5) as u8;
-        out[2] = (f32::from(px[2]) * scale + 0.5) as u8;
+    let mut norm_grey = vec![0u8; w * h];
+    for ((n, ng), (&g, &l)) in norm
+        .iter_mut()
+        .zip(norm_grey.iter_mut())
+        .zip(grey.iter().zip(&sp.labels))
+    {
+        *n = g * gain[l as usize];
+        *ng = (*n * 128.0 + 0.5) as u8;
     }
     let edges = canny(&norm_grey, w, h, config)?;
-    let lab = to_lab(&norm_bgr, w, h)?;
     let local = box5(&norm, w, h)?;
 
-    // Pass 2: the descriptors and the adjacency (boundary pixels counted once per pair, from
-    // the lower label, in runs along rows).
+    // Pass 2: the sums, the relative-intensity histogram (the superpixel's mean normalised
+    // intensity is its mean luma times its gain) and the adjacency (boundary pixels counted
+    // once per pair, under the lower label, in runs along rows).
+    let hist_scale: Vec<f32> = (0..k)
+        .map(|l| {
+            let m = mean_grey[l] * gain[l];
+            if m > 1e-6 {
+                BINS as f32 / (m * HIST_WIDTH)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let hist_offset = HIST_LOW / HIST_WIDTH * BINS as f32;
+    let top = (BINS - 1) as f32;
     let mut acc = vec![Accum::default(); k];
     let mut half: Vec<Vec<(u32, u32)>> = vec![Vec::new(); k];
     for y in 0..h {
@@ -117,21 +134,27 @@ pub fn describe(
         } else {
             labels
         };
+        let (nrow, lrow, erow) = (
+            &norm[row..row + w],
+            &local[row..row + w],
+            &edges[row..row + w],
+        );
+        let px = &bgr[row * 3..(row + w) * 3];
         let mut run: Option<(u32, u32, u32)> = None;
-        for x in 0..w {
-            let i = row + x;
+        for (x, p) in px.chunks_exact(3).enumerate() {
             let l = labels[x];
-            let a = &mut acc[l as usize];
-            let n = norm[i];
-            let fine = n - local[i];
+            let li = l as usize;
+            let a = &mut acc[li];
+            let n = nrow[x];
+            let fine = n - lrow[x];
             a.v[0] += n;
             a.v[1] += fine * fine;
-            a.v[2] += gain[i] * gain[i];
-            a.v[3] += f32::from(u8::from(edges[i] != 0));
-            for c in 0..3 {
-                a.v[4 + c] += f32::from(lab[i * 3 + c]);
-                a.v[7 + c] += f32::from(bgr[i * 3 + c]);
-            }
+            a.v[2] += f32::from(u8::from(erow[x] != 0));
+            a.v[3] += f32::from(p[0]);
+            a.v[4] += f32::from(p[1]);
+            a.v[5] += f32::from(p[2]);
+            let bin = (n * hist_scale[li] - hist_offset).clamp(0.0, top);
+            a.hist[bin as usize] += 1;
             if x + 1 < w && labels[x + 1] != l {
                 touch(&mut half, l, labels[x + 1], 1);
             }
@@ -157,28 +180,11 @@ pub fn describe(
             adjacency[b as usize].push((a as u32, len));
         }
     }
-    // Pass 3: the histogram of intensity relative to the superpixel's mean (its texture,
-    // independent of how brightly it is lit).
-    let scale: Vec<f32> = (0..k)
-        .map(|l| {
-            let m = acc[l].v[0] / first[l][0].max(1.0);
-            if m > 1e-6 {
-                BINS as f32 / (m * HIST_WIDTH)
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let offset = HIST_LOW / HIST_WIDTH * BINS as f32;
-    for (&l, &n) in sp.labels.iter().zip(&norm) {
-        let bin = (n * scale[l as usize] - offset).clamp(0.0, (BINS - 1) as f32);
-        acc[l as usize].hist[bin as usize] += 1;
-    }
     // White sensor noise of standard deviation s adds 0.96 s^2 (the variance gain of x minus its
-    // 5x5 mean) to the fine-grain variance, in normalised units times the gain squared.
+    // 5x5 mean) to the fine-grain variance, times the gain squared in normalised units.
     let noise2 = (0.96 * config.sensor_noise_std * config.sensor_noise_std) as f32;
     let stats = (0..k)
-        .map(|l| acc[l].finish(count[l], centroid[l], noise2))
+        .map(|l| acc[l].finish(count[l], centroid[l], noise2 * gain[l] * gain[l], gain[l]))
         .collect();
     Ok(Descriptors {
         stats,
@@ -191,27 +197,33 @@ pub fn describe(
 const HIST_LOW: f32 = 0.7;
 const HIST_WIDTH: f32 = 0.6;
 
-/// Per-superpixel sums: normalised intensity, its fine-grain square, gain squared, edge
-/// pixels, Lab, BGR; and the histogram counts.
+/// Per-superpixel sums: normalised intensity, its fine-grain square, edge pixels, raw B, G, R;
+/// and the histogram counts.
 #[derive(Debug, Clone, Default)]
 struct Accum {
-    v: [f32; 10],
+    v: [f32; 6],
     hist: [u32; BINS],
 }
 
 impl Accum {
-    fn finish(&self, count: u32, centroid: (f32, f32), noise2: f32) -> SpStats {
+    fn finish(&self, count: u32, centroid: (f32, f32), noise2: f32, gain: f32) -> SpStats {
         let n = count.max(1) as f32;
         let v = &self.v;
         let mean = v[0] / n;
-        let fine2 = (v[1] / n - noise2 * v[2] / n).max(0.0);
-        let texture = if mean > 1e-6 { fine2.sqrt() / mean } else { 0.0 };
-        let total = v[7] + v[8] + v[9];
+        let fine2 = (v[1] / n - noise2).max(0.0);
+        let texture = if mean > 1e-6 {
+            fine2.sqrt() / mean
+        } else {
+            0.0
+        };
+        let total = v[3] + v[4] + v[5];
         let chroma = if total > 0.0 {
-            [v[9] / total, v[8] / total]
+            [v[5] / total, v[4] / total]
         } else {
             [1.0 / 3.0, 1.0 / 3.0]
         };
+        let scale = gain * 128.0 / n;
+        let lab = lab8([v[3] * scale, v[4] * scale, v[5] * scale]);
         let mut hist = [0.0f32; BINS];
         for (h, &c) in hist.iter_mut().zip(&self.hist) {
             *h = c as f32 / n;
@@ -221,12 +233,46 @@ impl Accum {
             centroid,
             intensity: mean,
             texture,
-            edges: v[3] / n,
-            lab: [v[4] / n, v[5] / n, v[6] / n],
+            edges: v[2] / n,
+            lab,
             chroma,
             hist,
         }
     }
+}
+
+/// CIE Lab (D65) of an 8-bit sRGB colour given as BGR, in OpenCV's 8-bit scaling.
+pub fn lab8(bgr: [f32; 3]) -> [f32; 3] {
+    fn linear(c: f32) -> f32 {
+        let c = (c / 255.0).clamp(0.0, 1.0);
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    }
+    fn f(t: f32) -> f32 {
+        if t > 0.008856 {
+            t.cbrt()
+        } else {
+            7.787 * t + 16.0 / 116.0
+        }
+    }
+    let (b, g, r) = (linear(bgr[0]), linear(bgr[1]), linear(bgr[2]));
+    let x = (0.412453 * r + 0.357580 * g + 0.180423 * b) / 0.950456;
+    let y = 0.212671 * r + 0.715160 * g + 0.072169 * b;
+    let z = (0.019334 * r + 0.119193 * g + 0.950227 * b) / 1.088754;
+    let (fx, fy, fz) = (f(x), f(y), f(z));
+    let l = if y > 0.008856 {
+        116.0 * fy - 16.0
+    } else {
+        903.3 * y
+    };
+    [
+        l * 255.0 / 100.0,
+        500.0 * (fx - fy) + 128.0,
+        200.0 * (fy - fz) + 128.0,
+    ]
 }
 
 /// The 5x5 box mean of a float image (borders replicated).
@@ -254,21 +300,21 @@ fn touch(half: &mut [Vec<(u32, u32)>], a: u32, b: u32, len: u32) {
     }
 }
 
-/// The per-pixel gain `1 / illumination`.
+/// The gain `1 / illumination` of each superpixel.
 ///
 /// The log-brightness of the superpixels is fitted with a quadratic surface by iteratively
 /// re-weighted least squares (Tukey's biweight, so rocks and shadows get no weight), which
 /// follows gradients and vignetting without the bias a windowed median has near the borders;
 /// the median residual of each cell of a coarse grid (over its 3x3 neighbourhood) then adds
 /// what a quadratic cannot follow, such as a lamp's spot.
-fn gain_image(
+fn superpixel_gain(
     mean_grey: &[f32],
     centroid: &[(f32, f32)],
     w: usize,
     h: usize,
     config: &ClassifyConfig,
     downscale: u32,
-) -> Result<Vec<f32>, PerceptionError> {
+) -> Vec<f32> {
     let (sx, sy) = (2.0 / w as f64, 2.0 / h as f64);
     let points: Vec<(f64, f64, f64)> = mean_grey
         .iter()
@@ -305,39 +351,14 @@ fn gain_image(
             residual[j * gx + i] = median(&mut window).unwrap_or(0.0);
         }
     }
-    // The gain on a grid of 4-pixel cells, interpolated to every pixel.
-    let fx = w.div_ceil(4);
-    let fy = h.div_ceil(4);
-    let mut fine = vec![0f32; fx * fy];
-    for j in 0..fy {
-        for i in 0..fx {
-            let px = ((i as f32 + 0.5) * w as f32 / fx as f32 - 0.5).max(0.0);
-            let py = ((j as f32 + 0.5) * h as f32 / fy as f32 - 0.5).max(0.0);
-            let r = bilinear(&residual, gx, gy, px / cw - 0.5, py / ch - 0.5);
-            let log_illum =
-                surface.at(f64::from(px) * sx - 1.0, f64::from(py) * sy - 1.0) + f64::from(r);
-            fine[j * fx + i] = (-log_illum).exp() as f32;
-        }
-    }
-    let small =
-        Mat::new_rows_cols_with_data::<f32>(fy as i32, fx as i32, &fine).cv("illumination grid")?;
-    let mut full = Mat::default();
-    imgproc::resize(
-        &small,
-        &mut full,
-        Size::new(w as i32, h as i32),
-        0.0,
-        0.0,
-        imgproc::INTER_LINEAR,
-    )
-    .cv("illumination interpolation")?;
-    if full.typ() != CV_32F {
-        return Err(PerceptionError::OpenCv {
-            context: "illumination interpolation",
-            message: "unexpected matrix type".to_string(),
-        });
-    }
-    Ok(full.data_typed::<f32>().cv("illumination data")?.to_vec())
+    centroid
+        .iter()
+        .zip(&points)
+        .map(|(&(cx, cy), &(x, y, _))| {
+            let r = bilinear(&residual, gx, gy, cx / cw - 0.5, cy / ch - 0.5);
+            (-(surface.at(x, y) + f64::from(r))).exp() as f32
+        })
+        .collect()
 }
 
 /// Bilinear interpolation in a row-major grid at fractional cell coordinates (clamped).
@@ -409,29 +430,13 @@ fn robust_quadratic(points: &[(f64, f64, f64)]) -> Quadratic {
     fit
 }
 
-/// Solves a 6x6 linear system by Gaussian elimination with partial pivoting.
-fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
-    for col in 0..6 {
-        let pivot = (col..6).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[pivot][col].abs() < 1e-9 {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in col + 1..6 {
-            let f = a[row][col] / a[col][col];
-            for k in col..6 {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
-    }
-    let mut x = [0.0f64; 6];
-    for row in (0..6).rev() {
-        let s: f64 = (row + 1..6).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - s) / a[row][row];
-    }
-    Some(x)
+/// Solves the 6x6 normal equations (nalgebra's LU with partial pivoting); `None` when singular.
+fn solve6(a: [[f64; 6]; 6], b: [f64; 6]) -> Option<[f64; 6]> {
+    let m = nalgebra::Matrix6::from_fn(|r, c| a[r][c]);
+    let x = m.lu().solve(&nalgebra::Vector6::from(b))?;
+    x.iter()
+        .all(|v| v.is_finite())
+        .then(|| std::array::from_fn(|i| x[i]))
 }
 
 /// The median of a slice (reordered in place); `None` when empty.
@@ -474,17 +479,36 @@ fn canny(
     Ok(edges.data_bytes().cv("Canny output")?.to_vec())
 }
 
-fn to_lab(bgr: &[u8], w: usize, h: usize) -> Result<Vec<u8>, PerceptionError> {
-    let src = Mat::new_rows_cols_with_bytes::<opencv::core::Vec3b>(h as i32, w as i32, bgr)
-        .cv("Lab input")?;
-    let mut lab = Mat::default();
-    imgproc::cvt_color_def(&src, &mut lab, imgproc::COLOR_BGR2Lab).cv("Lab conversion")?;
-    Ok(lab.data_bytes().cv("Lab output")?.to_vec())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lab_of_a_mean_colour_matches_opencv() {
+        let colours: [[u8; 3]; 5] = [
+            [95, 130, 185],
+            [0, 0, 0],
+            [255, 255, 255],
+            [30, 200, 60],
+            [128, 20, 240],
+        ];
+        let bytes: Vec<u8> = colours.iter().flatten().copied().collect();
+        let src = Mat::new_rows_cols_with_bytes::<opencv::core::Vec3b>(1, 5, &bytes).unwrap();
+        let mut lab = Mat::default();
+        imgproc::cvt_color_def(&src, &mut lab, imgproc::COLOR_BGR2Lab).unwrap();
+        let reference = lab.data_bytes().unwrap();
+        for (i, c) in colours.iter().enumerate() {
+            let ours = lab8([f32::from(c[0]), f32::from(c[1]), f32::from(c[2])]);
+            for k in 0..3 {
+                let diff = (ours[k] - f32::from(reference[i * 3 + k])).abs();
+                assert!(
+                    diff <= 1.0,
+                    "{c:?}: {ours:?} against {:?}",
+                    &reference[i * 3..i * 3 + 3]
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_lighting_gradient_is_normalised_away() {

@@ -36,12 +36,13 @@ pub enum PerceptionError {
         found_h: u32,
     },
     /// A file that cannot be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating-system error.
-        source: std::io::Error,
+        /// The operating-system error (in the message, not chained as a source, so that it is
+        /// printed once).
+        error: std::io::Error,
     },
     /// A file whose contents are not a usable image.
     #[error("{}: {detail}", path.display())]

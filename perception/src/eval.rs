@@ -72,15 +72,15 @@ const IMAGE_EXTENSIONS: [&str; 6] = ["png", "jpg", "jpeg", "bmp", "tif", "tiff"]
 impl LabelledSet {
     /// Lists a labelled set; every frame must have its mask.
     pub fn open(dir: &Path) -> Result<Self, PerceptionError> {
-        let entries = std::fs::read_dir(dir).map_err(|source| PerceptionError::Io {
+        let entries = std::fs::read_dir(dir).map_err(|error| PerceptionError::Io {
             path: dir.to_path_buf(),
-            source,
+            error,
         })?;
         let mut names: Vec<String> = Vec::new();
         for entry in entries {
-            let entry = entry.map_err(|source| PerceptionError::Io {
+            let entry = entry.map_err(|error| PerceptionError::Io {
                 path: dir.to_path_buf(),
-                source,
+                error,
             })?;
             if let Some(name) = entry.file_name().to_str() {
                 names.push(name.to_string());
@@ -342,9 +342,9 @@ fn read_mask(path: &Path, frame: &Frame) -> Result<Vec<u8>, PerceptionError> {
 }
 
 fn read_labels(path: &Path) -> Result<RockLabels, PerceptionError> {
-    let text = std::fs::read_to_string(path).map_err(|source| PerceptionError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| PerceptionError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     serde_json::from_str(&text).map_err(|e| PerceptionError::Dataset {
         path: path.to_path_buf(),

@@ -103,9 +103,9 @@ pub(crate) fn mat_to_frame(mat: &Mat, stamp_s: f64) -> Result<Frame, PerceptionE
 /// colour images, `mono8` for grey ones. Images with an alpha channel, two channels or more than
 /// eight bits per channel are refused.
 pub fn read_frame(path: &Path) -> Result<Frame, PerceptionError> {
-    let bytes = std::fs::read(path).map_err(|source| PerceptionError::Io {
+    let bytes = std::fs::read(path).map_err(|error| PerceptionError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     if bytes.is_empty() {
         return Err(PerceptionError::Decode {
@@ -158,9 +158,9 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<(), PerceptionError> {
             opencv::imgcodecs::imencode(".png", &bgr, &mut out, &params).cv("PNG encoding")?;
         }
     }
-    std::fs::write(path, out.as_slice()).map_err(|source| PerceptionError::Io {
+    std::fs::write(path, out.as_slice()).map_err(|error| PerceptionError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 

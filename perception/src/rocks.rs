@@ -7,9 +7,13 @@ use opencv::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::FeatureThresholds;
-use crate::error::{CvContext as _, PerceptionError};
 use crate::descriptors::luma;
+use crate::error::{CvContext as _, PerceptionError};
 use crate::levels::Level;
+
+/// Bins of the per-rock brightness histogram over normalised intensity `[0, 4)`.
+const BRIGHTNESS_BINS: usize = 512;
+const BRIGHTNESS_BINS_PER_UNIT: f32 = 128.0;
 
 /// Kulpa's correction of an 8-connected chain length to an unbiased perimeter estimate.
 const KULPA: f64 = 0.948;
@@ -22,9 +26,9 @@ pub struct RockFeatures {
     pub circularity: f64,
     /// Area on the ground, square metres (pixels times the ground sampling distance squared).
     pub area_m2: f64,
-    /// Brightness: the Rec. 601 luma of the rock's albedo (0 to 1), estimated as its mean
-    /// luma relative to the ground around it (after removing the lighting) times the ground's
-    /// albedo ([`crate::RockConfig::ground_albedo`]).
+    /// Brightness: the Rec. 601 luma of the rock's albedo (0 to 1), estimated as the median
+    /// luma of its pixels relative to the ground around them (after removing the lighting)
+    /// times the ground's albedo ([`crate::RockConfig::ground_albedo`]).
     pub colour: f64,
 }
 
@@ -110,7 +114,9 @@ pub fn rock_ground_positions(
 pub(crate) struct Measure<'a> {
     /// The frame, BGR.
     pub bgr: &'a [u8],
-    /// The luma gain of the working image (see `descriptors::Descriptors::gain`).
+    /// The superpixel labels of the working image.
+    pub labels: &'a [u32],
+    /// The luma gain of each superpixel (see `descriptors::Descriptors::gain`).
     pub gain: &'a [f32],
     /// Working-image width and height.
     pub work: (usize, usize),
@@ -162,10 +168,8 @@ pub(crate) fn instances(
     }
     let labels = filled.data_typed::<u16>().cv("rock labels")?;
     let (w, h) = (w as usize, h as usize);
-    let (ww, wh) = m.work;
     let mut acc = vec![Acc::new(); n + 1];
     for y in 0..h {
-        let wy = (y * wh / h).min(wh - 1);
         for x in 0..w {
             let l = usize::from(labels[y * w + x]);
             if l == 0 {
@@ -179,9 +183,6 @@ pub(crate) fn instances(
             a.v0 = a.v0.min(y);
             a.u1 = a.u1.max(x);
             a.v1 = a.v1.max(y);
-            let p = (y * w + x) * 3;
-            let wx = (x * ww / w).min(ww - 1);
-            a.brightness += f64::from(luma(&m.bgr[p..p + 3]) * m.gain[wy * ww + wx]);
         }
     }
     let mut rocks: Vec<(usize, RockDetection)> = Vec::new();
@@ -200,7 +201,10 @@ pub(crate) fn instances(
             0.0
         };
         let count = a.count as f64;
-        let relative = a.brightness / count / f64::from(m.ground_level.max(1e-6));
+        // The median, not the mean: a rock's own dark side and its darkened outline pull the
+        // mean below its albedo.
+        let median = median_brightness(labels, (k + 1) as u16, a, w, h, m);
+        let relative = median / f64::from(m.ground_level.max(1e-6));
         let features = RockFeatures {
             circularity,
             area_m2: count * m.ground_sampling_m * m.ground_sampling_m,
@@ -237,6 +241,42 @@ pub(crate) fn instances(
     Ok((rocks.into_iter().map(|(_, r)| r).collect(), out))
 }
 
+/// The median normalised luma of the pixels of label `label` (within its bounding box).
+fn median_brightness(
+    labels: &[u16],
+    label: u16,
+    a: &Acc,
+    w: usize,
+    h: usize,
+    m: &Measure<'_>,
+) -> f64 {
+    let (ww, wh) = m.work;
+    let mut hist = [0u32; BRIGHTNESS_BINS];
+    for y in a.v0..=a.v1 {
+        let wy = (y * wh / h).min(wh - 1);
+        for x in a.u0..=a.u1 {
+            if labels[y * w + x] != label {
+                continue;
+            }
+            let p = (y * w + x) * 3;
+            let wx = (x * ww / w).min(ww - 1);
+            let gain = m.gain[m.labels[wy * ww + wx] as usize];
+            let b = luma(&m.bgr[p..p + 3]) * gain;
+            hist[((b * BRIGHTNESS_BINS_PER_UNIT) as usize).min(BRIGHTNESS_BINS - 1)] += 1;
+        }
+    }
+    let half = a.count.div_ceil(2);
+    let mut seen = 0u64;
+    let bin = hist
+        .iter()
+        .position(|&c| {
+            seen += u64::from(c);
+            seen >= half
+        })
+        .unwrap_or(0);
+    (bin as f64 + 0.5) / f64::from(BRIGHTNESS_BINS_PER_UNIT)
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Acc {
     count: u64,
@@ -246,7 +286,6 @@ struct Acc {
     v0: usize,
     u1: usize,
     v1: usize,
-    brightness: f64,
 }
 
 impl Acc {
@@ -259,7 +298,6 @@ impl Acc {
             v0: usize::MAX,
             u1: 0,
             v1: 0,
-            brightness: 0.0,
         }
     }
 }
@@ -296,10 +334,13 @@ mod tests {
         }
         let bgr = vec![100u8; (w * h * 3) as usize];
         let t = FeatureThresholds::default();
-        // Half-resolution gain that makes the grey 100 twice the ground's level of 0.5.
-        let gain = vec![0.01f32; (w * h / 4) as usize];
+        // Half-resolution superpixels (all one) whose gain makes the grey 100 twice the
+        // ground's level of 0.5.
+        let labels = vec![0u32; (w * h / 4) as usize];
+        let gain = vec![0.01f32];
         let m = Measure {
             bgr: &bgr,
+            labels: &labels,
             gain: &gain,
             work: ((w / 2) as usize, (h / 2) as usize),
             ground_level: 0.5,
@@ -341,7 +382,11 @@ mod tests {
             "{}",
             bar.features.circularity
         );
-        assert!((bar.features.colour - 0.6).abs() < 1e-6, "{}", bar.features.colour);
+        assert!(
+            (bar.features.colour - 0.6).abs() < 1e-6,
+            "{}",
+            bar.features.colour
+        );
         assert_eq!(labels.iter().filter(|&&l| l == 2).count(), 1000);
         assert!(!bar.touches_border);
     }

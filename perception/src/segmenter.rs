@@ -93,11 +93,13 @@ impl Segmentation {
             });
         }
         let binary: Vec<u8> = mask.iter().map(|&m| if m != 0 { 255 } else { 0 }).collect();
-        let mat = Mat::new_rows_cols_with_data::<u8>(self.height as i32, self.width as i32, &binary)
-            .cv("mask")?;
+        let mat =
+            Mat::new_rows_cols_with_data::<u8>(self.height as i32, self.width as i32, &binary)
+                .cv("mask")?;
         let bgr = bgr_mat(frame)?;
         let measure = Measure {
             bgr: bgr.data_bytes().cv("frame data")?,
+            labels: &self.superpixels.labels,
             gain: &self.gain,
             work: (self.superpixels.width, self.superpixels.height),
             ground_level: self.ground_level,
@@ -236,6 +238,7 @@ impl RockSegmenter {
         )?;
         let measure = Measure {
             bgr: work.full_bgr.data_bytes().cv("frame data")?,
+            labels: &sp.labels,
             gain: &desc.gain,
             work: (sp.width, sp.height),
             ground_level: model.ground_level(),

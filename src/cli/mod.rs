@@ -3,6 +3,7 @@
 mod bn;
 mod experiment;
 mod mission;
+mod perceive;
 mod sim;
 
 use clap::{Parser, Subcommand};
@@ -66,6 +67,8 @@ enum Command {
     Sim(sim::SimCommand),
     /// One closed-loop mission of the simulated rover in the Mars Lab: plan, drive, look, learn.
     Mission(mission::MissionArgs),
+    /// Arm-camera perception on image files: rocks and their features, UV level, evaluation.
+    Perceive(perceive::PerceiveArgs),
 }
 
 /// Runs the parsed command.
@@ -75,5 +78,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Experiment(cmd) => experiment::run(cmd),
         Command::Sim(cmd) => sim::run(cmd),
         Command::Mission(args) => mission::mission(&args),
+        Command::Perceive(args) => perceive::run(args),
     }
 }

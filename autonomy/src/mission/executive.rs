@@ -299,6 +299,92 @@ fn recoverable(e: &HalError) -> bool {
     )
 }
 
+/// What perception made of one frame, registered to the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Perceived {
+    /// The observation for the belief update (`None` for a UV reading off the map).
+    pub observation: Option<MarsObservation>,
+    /// Rocks registered from the image (camera frames).
+    pub rocks: usize,
+    /// The UV level read, 0..3 (UV frames).
+    pub uv_level: Option<u8>,
+}
+
+/// Perceives one frame taken with `sensor` from `observed_from` (lattice pose `lattice`):
+/// segments rocks and registers the whole ones in `registry`, or reads the UV level. The error
+/// is a note saying why the frame is not usable. The executive and offline evaluation of
+/// recorded runs share it.
+pub fn perceive_frame(
+    setup: &MissionSetup,
+    registry: &mut RockRegistry,
+    sensor: Sensor,
+    frame: &Frame,
+    observed_from: Pose2,
+    lattice: GridPose,
+) -> Result<Perceived, String> {
+    match sensor {
+        Sensor::Camera => {
+            let seg = setup
+                .segmenter
+                .detect(frame, &setup.camera)
+                .map_err(|e| format!("image not usable: {e}"))?;
+            let whole: Vec<_> = seg
+                .rocks
+                .iter()
+                .filter(|r| !r.touches_border)
+                .cloned()
+                .collect();
+            let positions = rock_ground_positions(&whole, &setup.camera, observed_from);
+            let mut rocks = Vec::new();
+            for (rock, (x, y)) in whole.iter().zip(positions) {
+                let placed = registry.register(
+                    x,
+                    y,
+                    setup.config.association_radius_m,
+                    setup.setting.config.grid_cells as u32,
+                    |px, py| setup.place(px, py),
+                );
+                if let Some(p) = placed {
+                    let l = rock.levels;
+                    let mut z = [0u8; crate::mars::MAX_FEATURES];
+                    z[0] = l.circularity.index() as u8;
+                    z[1] = l.size.index() as u8;
+                    z[2] = l.colour.index() as u8;
+                    rocks.push(RockSighting {
+                        cell: p.cell,
+                        bit: p.bit,
+                        z,
+                    });
+                }
+            }
+            Ok(Perceived {
+                rocks: rocks.len(),
+                uv_level: None,
+                observation: Some(MarsObservation::Camera {
+                    pose: lattice,
+                    rocks,
+                }),
+            })
+        }
+        Sensor::Uv => {
+            let reading = uv_level(frame, &setup.config.perception.uv_thresholds)
+                .map_err(|e| format!("UV frame not usable: {e}"))?;
+            let level = reading.level.index() as u8;
+            Ok(Perceived {
+                rocks: 0,
+                uv_level: Some(level),
+                observation: setup
+                    .setting
+                    .uv_cell(lattice)
+                    .map(|cell| MarsObservation::Uv {
+                        cell: cell as u32,
+                        reading: level,
+                    }),
+            })
+        }
+    }
+}
+
 /// Runs a mission to the end of its budget (or the first unrecoverable failure).
 pub fn run_mission<R: Rover + ?Sized>(
     rover: &mut R,
@@ -459,66 +545,25 @@ pub fn run_mission<R: Rover + ?Sized>(
             }
         };
         let t = Instant::now();
-        let observation = frame.and_then(|frame| match action.sensor {
-            Sensor::Camera => match setup.segmenter.detect(&frame, &setup.camera) {
-                Ok(seg) => {
-                    let whole: Vec<_> = seg
-                        .rocks
-                        .iter()
-                        .filter(|r| !r.touches_border)
-                        .cloned()
-                        .collect();
-                    let positions = rock_ground_positions(&whole, &setup.camera, observed_from);
-                    let mut rocks = Vec::new();
-                    for (rock, (x, y)) in whole.iter().zip(positions) {
-                        let placed = registry.register(
-                            x,
-                            y,
-                            setup.config.association_radius_m,
-                            setup.setting.config.grid_cells as u32,
-                            |px, py| setup.place(px, py),
-                        );
-                        if let Some(p) = placed {
-                            let l = rock.levels;
-                            let mut z = [0u8; crate::mars::MAX_FEATURES];
-                            z[0] = l.circularity.index() as u8;
-                            z[1] = l.size.index() as u8;
-                            z[2] = l.colour.index() as u8;
-                            rocks.push(RockSighting {
-                                cell: p.cell,
-                                bit: p.bit,
-                                z,
-                            });
-                        }
-                    }
-                    record.rocks = rocks.len();
-                    Some(MarsObservation::Camera {
-                        pose: lattice,
-                        rocks,
-                    })
+        let observation = frame.and_then(|frame| {
+            match perceive_frame(
+                setup,
+                &mut registry,
+                action.sensor,
+                &frame,
+                observed_from,
+                lattice,
+            ) {
+                Ok(p) => {
+                    record.rocks = p.rocks;
+                    record.uv_level = p.uv_level;
+                    p.observation
                 }
-                Err(e) => {
-                    record.note = Some(format!("image not usable: {e}"));
+                Err(note) => {
+                    record.note = Some(note);
                     None
                 }
-            },
-            Sensor::Uv => match uv_level(&frame, &setup.config.perception.uv_thresholds) {
-                Ok(reading) => {
-                    let level = reading.level.index() as u8;
-                    record.uv_level = Some(level);
-                    setup
-                        .setting
-                        .uv_cell(lattice)
-                        .map(|cell| MarsObservation::Uv {
-                            cell: cell as u32,
-                            reading: level,
-                        })
-                }
-                Err(e) => {
-                    record.note = Some(format!("UV frame not usable: {e}"));
-                    None
-                }
-            },
+            }
         });
         timings.perception_s += t.elapsed().as_secs_f64();
         match observation {

@@ -8,6 +8,7 @@ mod registry;
 
 pub use config::MissionConfig;
 pub use executive::{
-    run_mission, MissionEnd, MissionError, MissionLog, MissionSetup, MissionTimings, StepRecord,
+    perceive_frame, run_mission, MissionEnd, MissionError, MissionLog, MissionSetup,
+    MissionTimings, Perceived, StepRecord,
 };
 pub use registry::{MapPlacement, RockRegistry};

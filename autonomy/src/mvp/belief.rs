@@ -73,6 +73,9 @@ pub struct MvpBelief {
     water: Vec<[f64; CLASSES]>,
     water_entropy: Vec<f64>,
     total_entropy: f64,
+    repeats_informative: bool,
+    seen_camera: Vec<bool>,
+    seen_nss: Vec<bool>,
 }
 
 impl MvpBelief {
@@ -84,6 +87,7 @@ impl MvpBelief {
         w_var: VarId,
         prior_t: Vec<[f64; CLASSES]>,
         theta: DirichletCpt,
+        repeats_informative: bool,
     ) -> Self {
         let cells = grid * grid;
         let mut belief = Self {
@@ -99,6 +103,9 @@ impl MvpBelief {
             water: vec![[0.0; CLASSES]; cells],
             water_entropy: vec![0.0; cells],
             total_entropy: 0.0,
+            repeats_informative,
+            seen_camera: vec![false; cells],
+            seen_nss: vec![false; cells],
         };
         belief.refresh();
         belief
@@ -159,6 +166,12 @@ impl MvpBelief {
     pub(crate) fn contribution(&self, cell: usize) -> Option<&Joint> {
         self.contribution[cell].as_ref()
     }
+    pub(crate) fn seen(&self, cell: usize) -> (bool, bool) {
+        (self.seen_camera[cell], self.seen_nss[cell])
+    }
+    pub(crate) fn repeats_informative(&self) -> bool {
+        self.repeats_informative
+    }
 
     /// The joint `P(T, W | evidence)` of a cell under the current `E[theta]`.
     pub fn joint(&self, cell: usize) -> Joint {
@@ -177,6 +190,10 @@ impl MvpBelief {
         log_likelihood: &[f64; CLASSES],
         kernel: &SpatialKernel,
     ) -> Result<(), DirichletError> {
+        if !self.repeats_informative && self.seen_camera[cell] {
+            return Ok(());
+        }
+        self.seen_camera[cell] = true;
         let g = self.grid as i32;
         let (cx, cy) = ((cell % self.grid) as i32, (cell / self.grid) as i32);
         for &(dx, dy, w) in kernel.offsets() {
@@ -197,6 +214,10 @@ impl MvpBelief {
         cell: usize,
         likelihood: &[f64; CLASSES],
     ) -> Result<(), DirichletError> {
+        if !self.repeats_informative && self.seen_nss[cell] {
+            return Ok(());
+        }
+        self.seen_nss[cell] = true;
         let lam = &mut self.lambda_w[cell];
         for (a, l) in lam.iter_mut().zip(likelihood) {
             *a *= l;

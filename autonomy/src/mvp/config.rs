@@ -35,6 +35,9 @@ pub struct MvpConfig {
     pub greedy_samples: usize,
     /// Share of the budget the lawnmower spends on its path (0.5; the rest on NSS readings).
     pub lawnmower_path_share: f64,
+    /// Whether reading a cell again tells something new (true for noisy simulated sensors; false
+    /// for recorded field data, where a cell's image and count are fixed).
+    pub repeat_readings_informative: bool,
     /// The MCTS planner (50 iterations: MCTS-50).
     pub mcts: MctsConfig,
 }
@@ -55,6 +58,7 @@ impl Default for MvpConfig {
             kernel: KernelConfig::default(),
             greedy_samples: 20,
             lawnmower_path_share: 0.5,
+            repeat_readings_informative: true,
             mcts: MctsConfig {
                 iterations: 50,
                 ..MctsConfig::default()

@@ -278,6 +278,7 @@ impl MvpSetting {
             self.w_var,
             prior_t,
             theta,
+            self.config.repeat_readings_informative,
         ))
     }
 
@@ -317,6 +318,7 @@ pub struct MvpSim {
     log_lambda_t: Vec<[f64; CLASSES]>,
     lambda_w: Vec<[f64; CLASSES]>,
     contribution: Vec<Option<Joint>>,
+    seen: Vec<(bool, bool)>,
     alpha: Joint,
 }
 
@@ -341,6 +343,7 @@ impl MvpDomain<'_> {
         sim.log_lambda_t[cell] = *self.belief.log_lambda_t(cell);
         sim.lambda_w[cell] = *self.belief.lambda_w(cell);
         sim.contribution[cell] = self.belief.contribution(cell).copied();
+        sim.seen[cell] = self.belief.seen(cell);
     }
 
     /// The hypothetical `(T, W)` of a cell for this sequence, drawn from its belief when first
@@ -403,6 +406,7 @@ impl InfoDomain for MvpDomain<'_> {
             log_lambda_t: vec![[0.0; CLASSES]; cells],
             lambda_w: vec![[1.0; CLASSES]; cells],
             contribution: vec![None; cells],
+            seen: vec![(false, false); cells],
             alpha,
         }
     }
@@ -435,7 +439,10 @@ impl InfoDomain for MvpDomain<'_> {
         sim.remaining -= cost;
         self.touch(sim, next);
         let (t, w) = self.hypothesis(sim, next, rng);
-        if action == MvpAction::Nss {
+        let repeats = self.belief.repeats_informative();
+        let (seen_camera, seen_nss) = sim.seen[next];
+        sim.seen[next] = (true, seen_nss || action == MvpAction::Nss);
+        if action == MvpAction::Nss && (repeats || !seen_nss) {
             let z = sample(
                 rng,
                 &self.setting.nss_model[usize::from(w) * CLASSES..][..CLASSES],
@@ -445,6 +452,12 @@ impl InfoDomain for MvpDomain<'_> {
             for (a, l) in lam.iter_mut().zip(&lik) {
                 *a *= l;
             }
+        }
+        if !repeats && seen_camera {
+            if action == MvpAction::Nss {
+                self.learn(sim, next);
+            }
+            return;
         }
         // The camera observes at every action; its evidence reaches the kernel's cells.
         let z = sample(

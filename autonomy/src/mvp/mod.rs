@@ -5,6 +5,7 @@ mod belief;
 mod config;
 mod domain;
 mod experiment;
+mod field;
 mod lawnmower;
 mod mission;
 mod world;
@@ -14,6 +15,10 @@ pub use config::{MvpConfig, MvpConfigError};
 pub use domain::{Direction, MvpAction, MvpDomain, MvpError, MvpSetting, MvpSim};
 pub use experiment::{
     check_mvp_plan, mvp_map, mvp_summary_markdown, run_mvp_study, MvpStudyPlan, MvpTrial,
+};
+pub use field::{
+    run_field_study, FieldError, FieldModel, FieldSample, FieldStudyPlan, FieldTrial, NssClusters,
+    TerrainClassifier,
 };
 pub use lawnmower::{lawnmower_plan, LawnmowerPlanner};
 pub use mission::{run_mvp_mission, MvpOutcome, MvpPolicy, MvpPolicyKind};

@@ -15,6 +15,8 @@ pub struct MvpWorld {
     grid: usize,
     terrain: Vec<u8>,
     water: Vec<u8>,
+    /// Fixed readings per cell (camera, spectrometer), for worlds made of recorded data.
+    readings: Option<(Vec<u8>, Vec<u8>)>,
 }
 
 /// The true class with probability `1 - error`, otherwise one of the others uniformly.
@@ -62,7 +64,29 @@ impl MvpWorld {
             grid: g,
             terrain,
             water,
+            readings: None,
         }
+    }
+
+    /// A world of recorded data: per cell its terrain and water classes and the fixed readings
+    /// its camera image and spectrometer count give. All four lists have `grid * grid` entries.
+    pub fn from_readings(
+        grid: usize,
+        terrain: Vec<u8>,
+        water: Vec<u8>,
+        camera: Vec<u8>,
+        nss: Vec<u8>,
+    ) -> Option<Self> {
+        let n = grid * grid;
+        if [terrain.len(), water.len(), camera.len(), nss.len()] != [n; 4] {
+            return None;
+        }
+        Some(Self {
+            grid,
+            terrain,
+            water,
+            readings: Some((camera, nss)),
+        })
     }
 
     /// Cells along a side.
@@ -82,11 +106,17 @@ impl MvpWorld {
 
     /// A camera reading of a cell's terrain.
     pub fn observe_terrain(&self, cell: usize, config: &MvpConfig, rng: &mut PlanRng) -> u8 {
-        noisy(self.terrain[cell], config.camera_error, rng)
+        match &self.readings {
+            Some((camera, _)) => camera[cell],
+            None => noisy(self.terrain[cell], config.camera_error, rng),
+        }
     }
 
     /// A neutron-spectrometer reading of a cell's water.
     pub fn observe_water(&self, cell: usize, config: &MvpConfig, rng: &mut PlanRng) -> u8 {
-        noisy(self.water[cell], config.nss_error, rng)
+        match &self.readings {
+            Some((_, nss)) => nss[cell],
+            None => noisy(self.water[cell], config.nss_error, rng),
+        }
     }
 }

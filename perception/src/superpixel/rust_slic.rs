@@ -229,7 +229,10 @@ fn enforce_connectivity(labels: &[u32], width: usize, height: usize, min_size: u
             let up = y > 0 && labels[i - width] == l;
             comp[i] = match (left, up) {
                 (true, true) => {
-                    let (a, b) = (find(&mut parent, comp[i - 1]), find(&mut parent, comp[i - width]));
+                    let (a, b) = (
+                        find(&mut parent, comp[i - 1]),
+                        find(&mut parent, comp[i - width]),
+                    );
                     if a != b {
                         let (lo, hi) = (a.min(b), a.max(b));
                         parent[hi as usize] = lo;

@@ -307,7 +307,7 @@ fn make_rock(rng: &mut Rng, centre: (f64, f64), radius: f64, ground: [f64; 3]) -
         1 => rng.range(0.395, 0.425),
         _ => rng.range(0.435, ground_r.max(0.45) + 0.01),
     };
-    let g_chroma = 0.318 + rng.range(-0.01, 0.01);
+    let g_chroma = 0.3185 + rng.range(-0.01, 0.01);
     let b_chroma = 1.0 - r_chroma - g_chroma;
     let albedo = [
         3.0 * grey_level * r_chroma,

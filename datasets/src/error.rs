@@ -1,0 +1,59 @@
+//! The one error type of the crate: every message-level error names the topic, the sequence
+//! number and the log time of the message it is about.
+
+/// What can go wrong reading or writing a log.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DatasetError {
+    /// The file cannot be read or written.
+    #[error("{path}: {detail}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        detail: String,
+    },
+    /// The file is not MCAP, or breaks off / is damaged after some messages.
+    #[error("{path}: {detail} (after {messages_read} readable messages)")]
+    Corrupt {
+        /// The file.
+        path: String,
+        /// Messages read before the damage.
+        messages_read: usize,
+        /// What the MCAP reader reports.
+        detail: String,
+    },
+    /// A message whose schema we cannot decode.
+    #[error("message {sequence} on {topic} at log time {log_time_s:.6} s: unknown schema `{schema}` (encoding `{encoding}`)")]
+    UnknownSchema {
+        /// The topic.
+        topic: String,
+        /// The message's sequence number.
+        sequence: u32,
+        /// Its log time, seconds.
+        log_time_s: f64,
+        /// The schema name.
+        schema: String,
+        /// The message encoding.
+        encoding: String,
+    },
+    /// A message of a known type whose content cannot be used.
+    #[error("message {sequence} on {topic} at log time {log_time_s:.6} s: {detail}")]
+    BadMessage {
+        /// The topic.
+        topic: String,
+        /// The message's sequence number.
+        sequence: u32,
+        /// Its log time, seconds.
+        log_time_s: f64,
+        /// What is wrong.
+        detail: String,
+    },
+    /// Writing the log failed.
+    #[error("recording {path}: {detail}")]
+    Write {
+        /// The file.
+        path: String,
+        /// What failed.
+        detail: String,
+    },
+}

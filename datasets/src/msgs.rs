@@ -1,0 +1,370 @@
+//! The ROS 2 messages of a Continuum log: plain structs, their CDR encoding and their `ros2msg`
+//! schema text (the `.msg` definitions with the dependent definitions appended after
+//! `================================================================================` and
+//! `MSG: pkg/Type` lines, as `ros2 bag` writes them).
+
+use crate::cdr::{CdrReader, CdrWriter};
+
+const SEP: &str =
+    "\n================================================================================\nMSG: ";
+
+const TIME: &str = "int32 sec\nuint32 nanosec";
+const HEADER: &str = "builtin_interfaces/Time stamp\nstring frame_id";
+const POINT: &str = "float64 x\nfloat64 y\nfloat64 z";
+const QUATERNION: &str = "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1";
+const POSE: &str = "Point position\nQuaternion orientation";
+const VECTOR3: &str = "float64 x\nfloat64 y\nfloat64 z";
+
+fn schema(main: &str, deps: &[(&str, &str)]) -> String {
+    let mut s = main.to_string();
+    for (name, text) in deps {
+        s.push_str(SEP);
+        s.push_str(name);
+        s.push('\n');
+        s.push_str(text);
+    }
+    s.push('\n');
+    s
+}
+
+/// The schema name and `ros2msg` text of each message type we write.
+pub fn schema_text(name: &str) -> Option<String> {
+    let header = [
+        ("std_msgs/Header", HEADER),
+        ("builtin_interfaces/Time", TIME),
+    ];
+    Some(match name {
+        IMAGE => schema(
+            "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data",
+            &header,
+        ),
+        POSE_STAMPED => schema(
+            "std_msgs/Header header\nPose pose",
+            &[
+                header[0],
+                header[1],
+                ("geometry_msgs/Pose", POSE),
+                ("geometry_msgs/Point", POINT),
+                ("geometry_msgs/Quaternion", QUATERNION),
+            ],
+        ),
+        TWIST => schema(
+            "Vector3 linear\nVector3 angular",
+            &[("geometry_msgs/Vector3", VECTOR3)],
+        ),
+        BOOL => schema("bool data", &[]),
+        STRING => schema("string data", &[]),
+        OCCUPANCY_GRID => schema(
+            "std_msgs/Header header\nMapMetaData info\nint8[] data",
+            &[
+                header[0],
+                header[1],
+                (
+                    "nav_msgs/MapMetaData",
+                    "builtin_interfaces/Time map_load_time\nfloat32 resolution\nuint32 width\nuint32 height\ngeometry_msgs/Pose origin",
+                ),
+                ("geometry_msgs/Pose", POSE),
+                ("geometry_msgs/Point", POINT),
+                ("geometry_msgs/Quaternion", QUATERNION),
+            ],
+        ),
+        _ => return None,
+    })
+}
+
+/// `sensor_msgs/msg/Image`.
+pub const IMAGE: &str = "sensor_msgs/msg/Image";
+/// `geometry_msgs/msg/PoseStamped`.
+pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
+/// `geometry_msgs/msg/Twist`.
+pub const TWIST: &str = "geometry_msgs/msg/Twist";
+/// `std_msgs/msg/Bool`.
+pub const BOOL: &str = "std_msgs/msg/Bool";
+/// `std_msgs/msg/String`.
+pub const STRING: &str = "std_msgs/msg/String";
+/// `nav_msgs/msg/OccupancyGrid`.
+pub const OCCUPANCY_GRID: &str = "nav_msgs/msg/OccupancyGrid";
+
+/// `builtin_interfaces/Time` and `std_msgs/Header` together: a stamp and a frame id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Header {
+    /// Whole seconds.
+    pub sec: i32,
+    /// Nanoseconds past `sec`.
+    pub nanosec: u32,
+    /// The coordinate frame.
+    pub frame_id: String,
+}
+
+impl Header {
+    /// A header stamped `stamp_s` seconds (negative or non-finite stamps become 0).
+    pub fn at(stamp_s: f64, frame_id: &str) -> Self {
+        let ns = seconds_to_ns(stamp_s);
+        Self {
+            sec: (ns / 1_000_000_000).min(i32::MAX as u64) as i32,
+            nanosec: (ns % 1_000_000_000) as u32,
+            frame_id: frame_id.to_string(),
+        }
+    }
+
+    /// The stamp, seconds.
+    pub fn stamp_s(&self) -> f64 {
+        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+    }
+
+    fn write(&self, w: &mut CdrWriter) {
+        w.i32(self.sec);
+        w.u32(self.nanosec);
+        w.string(&self.frame_id);
+    }
+
+    fn read(r: &mut CdrReader) -> Result<Self, String> {
+        Ok(Self {
+            sec: r.i32("header.stamp.sec")?,
+            nanosec: r.u32("header.stamp.nanosec")?,
+            frame_id: r.string("header.frame_id")?,
+        })
+    }
+}
+
+/// Seconds to whole nanoseconds (negative or non-finite become 0).
+pub fn seconds_to_ns(stamp_s: f64) -> u64 {
+    if stamp_s.is_finite() && stamp_s > 0.0 {
+        (stamp_s * 1e9).round() as u64
+    } else {
+        0
+    }
+}
+
+/// `sensor_msgs/msg/Image`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageMsg {
+    /// Stamp and frame.
+    pub header: Header,
+    /// Rows.
+    pub height: u32,
+    /// Columns.
+    pub width: u32,
+    /// The ROS encoding name (`rgb8`, `bgr8`, `mono8`, ...).
+    pub encoding: String,
+    /// 1 when multi-byte pixels are big-endian.
+    pub is_bigendian: u8,
+    /// Bytes per row.
+    pub step: u32,
+    /// `step * height` bytes.
+    pub data: Vec<u8>,
+}
+
+/// `geometry_msgs/msg/PoseStamped`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseStampedMsg {
+    /// Stamp and frame.
+    pub header: Header,
+    /// Position x, y, z, metres.
+    pub position: [f64; 3],
+    /// Orientation quaternion x, y, z, w.
+    pub orientation: [f64; 4],
+}
+
+/// `geometry_msgs/msg/Twist`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TwistMsg {
+    /// Linear velocity x, y, z, m/s.
+    pub linear: [f64; 3],
+    /// Angular velocity x, y, z, rad/s.
+    pub angular: [f64; 3],
+}
+
+/// `nav_msgs/msg/OccupancyGrid`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OccupancyGridMsg {
+    /// Stamp and frame.
+    pub header: Header,
+    /// `info.map_load_time`.
+    pub map_load_time: Header,
+    /// Cell edge, metres.
+    pub resolution: f32,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// Origin position x, y, z, metres.
+    pub origin_position: [f64; 3],
+    /// Origin orientation x, y, z, w.
+    pub origin_orientation: [f64; 4],
+    /// `width * height` cells, row-major from the origin, 0..100 or -1 (unknown).
+    pub data: Vec<i8>,
+}
+
+/// A decoded message of one of the types we know.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RosMsg {
+    /// An image.
+    Image(ImageMsg),
+    /// A pose.
+    PoseStamped(PoseStampedMsg),
+    /// A velocity command.
+    Twist(TwistMsg),
+    /// A flag.
+    Bool(bool),
+    /// Text.
+    String(String),
+    /// A grid map.
+    OccupancyGrid(OccupancyGridMsg),
+}
+
+impl RosMsg {
+    /// The ROS 2 type name.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            RosMsg::Image(_) => IMAGE,
+            RosMsg::PoseStamped(_) => POSE_STAMPED,
+            RosMsg::Twist(_) => TWIST,
+            RosMsg::Bool(_) => BOOL,
+            RosMsg::String(_) => STRING,
+            RosMsg::OccupancyGrid(_) => OCCUPANCY_GRID,
+        }
+    }
+
+    /// CDR encoding with the encapsulation header.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut w = CdrWriter::new();
+        match self {
+            RosMsg::Image(m) => {
+                m.header.write(&mut w);
+                w.u32(m.height);
+                w.u32(m.width);
+                w.string(&m.encoding);
+                w.u8(m.is_bigendian);
+                w.u32(m.step);
+                w.bytes(&m.data);
+            }
+            RosMsg::PoseStamped(m) => {
+                m.header.write(&mut w);
+                write_pose(&mut w, m.position, m.orientation);
+            }
+            RosMsg::Twist(m) => {
+                for v in m.linear.iter().chain(&m.angular) {
+                    w.f64(*v);
+                }
+            }
+            RosMsg::Bool(b) => w.u8(u8::from(*b)),
+            RosMsg::String(s) => w.string(s),
+            RosMsg::OccupancyGrid(m) => {
+                m.header.write(&mut w);
+                w.i32(m.map_load_time.sec);
+                w.u32(m.map_load_time.nanosec);
+                w.f32(m.resolution);
+                w.u32(m.width);
+                w.u32(m.height);
+                write_pose(&mut w, m.origin_position, m.origin_orientation);
+                let bytes: Vec<u8> = m.data.iter().map(|&v| v as u8).collect();
+                w.bytes(&bytes);
+            }
+        }
+        w.finish()
+    }
+
+    /// Decodes a message of the named type; `None` for a type we do not know.
+    pub fn decode(type_name: &str, data: &[u8]) -> Option<Result<Self, String>> {
+        let kind = normalise_type(type_name)?;
+        Some(decode_known(kind, data))
+    }
+}
+
+/// `pkg/msg/Type` for the spellings `pkg/msg/Type` and `pkg/Type`.
+fn normalise_type(name: &str) -> Option<&'static str> {
+    [IMAGE, POSE_STAMPED, TWIST, BOOL, STRING, OCCUPANCY_GRID]
+        .into_iter()
+        .find(|t| *t == name || t.replacen("/msg/", "/", 1) == name)
+}
+
+fn write_pose(w: &mut CdrWriter, p: [f64; 3], q: [f64; 4]) {
+    for v in p.iter().chain(&q) {
+        w.f64(*v);
+    }
+}
+
+fn read_pose(r: &mut CdrReader) -> Result<([f64; 3], [f64; 4]), String> {
+    let p = [
+        r.f64("position.x")?,
+        r.f64("position.y")?,
+        r.f64("position.z")?,
+    ];
+    let q = [
+        r.f64("orientation.x")?,
+        r.f64("orientation.y")?,
+        r.f64("orientation.z")?,
+        r.f64("orientation.w")?,
+    ];
+    Ok((p, q))
+}
+
+fn decode_known(kind: &str, data: &[u8]) -> Result<RosMsg, String> {
+    let mut r = CdrReader::new(data)?;
+    Ok(match kind {
+        IMAGE => RosMsg::Image(ImageMsg {
+            header: Header::read(&mut r)?,
+            height: r.u32("height")?,
+            width: r.u32("width")?,
+            encoding: r.string("encoding")?,
+            is_bigendian: r.u8("is_bigendian")?,
+            step: r.u32("step")?,
+            data: r.bytes("data")?.to_vec(),
+        }),
+        POSE_STAMPED => {
+            let header = Header::read(&mut r)?;
+            let (position, orientation) = read_pose(&mut r)?;
+            RosMsg::PoseStamped(PoseStampedMsg {
+                header,
+                position,
+                orientation,
+            })
+        }
+        TWIST => RosMsg::Twist(TwistMsg {
+            linear: [r.f64("linear.x")?, r.f64("linear.y")?, r.f64("linear.z")?],
+            angular: [
+                r.f64("angular.x")?,
+                r.f64("angular.y")?,
+                r.f64("angular.z")?,
+            ],
+        }),
+        BOOL => RosMsg::Bool(r.u8("data")? != 0),
+        STRING => RosMsg::String(r.string("data")?),
+        _ => {
+            let header = Header::read(&mut r)?;
+            let map_load_time = Header {
+                sec: r.i32("info.map_load_time.sec")?,
+                nanosec: r.u32("info.map_load_time.nanosec")?,
+                frame_id: String::new(),
+            };
+            let resolution = r.f32("info.resolution")?;
+            let width = r.u32("info.width")?;
+            let height = r.u32("info.height")?;
+            let (origin_position, origin_orientation) = read_pose(&mut r)?;
+            let data = r.bytes("data")?.iter().map(|&b| b as i8).collect();
+            RosMsg::OccupancyGrid(OccupancyGridMsg {
+                header,
+                map_load_time,
+                resolution,
+                width,
+                height,
+                origin_position,
+                origin_orientation,
+                data,
+            })
+        }
+    })
+}
+
+/// The quaternion of a rotation by `yaw_rad` about z.
+pub fn yaw_to_quaternion(yaw_rad: f64) -> [f64; 4] {
+    let (s, c) = (yaw_rad / 2.0).sin_cos();
+    [0.0, 0.0, s, c]
+}
+
+/// The yaw of a quaternion (rotation about z, radians in (-pi, pi]).
+pub fn quaternion_to_yaw(q: [f64; 4]) -> f64 {
+    let [x, y, z, w] = q;
+    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
+}

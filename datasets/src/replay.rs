@@ -1,0 +1,257 @@
+//! Replay: the `hal` traits played from a recorded log (ours, or a rosbag2 MCAP with configured
+//! topic names). `capture` returns the next recorded frame; `pose` the recorded pose at or just
+//! before the last frame returned; the clock stands at that frame's stamp, and `wait` moves it on
+//! without skipping frames. Drive commands, `stop` and the lamp are accepted and ignored: the
+//! recording already holds what the rover did. After the last frame every sensor call is
+//! `HalError::Disconnected`. Frames that cannot be used (bad size, unknown encoding) are skipped
+//! and kept in [`Replay::problems`].
+
+use std::path::Path;
+
+use hal::{
+    ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
+};
+
+use crate::error::DatasetError;
+use crate::msgs::RosMsg;
+use crate::reader::{read_log, LogContents};
+use crate::recorder::{META_ARENA_X, META_ARENA_Y, META_CX, META_CY, META_GSD};
+use crate::topics::Topics;
+
+/// One recorded frame with what was known when it was taken.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedFrame {
+    /// The frame.
+    pub frame: Frame,
+    /// Whether the UV lamp was on (the last lamp message at or before the frame).
+    pub uv_on: bool,
+    /// The recorded pose at or just before the frame, with its stamp, if any.
+    pub pose: Option<(Pose2, f64)>,
+    /// The message's sequence number.
+    pub sequence: u32,
+}
+
+/// A rover that plays a log.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    frames: Vec<RecordedFrame>,
+    next: usize,
+    now_s: f64,
+    camera: CameraModel,
+    arena_m: Option<(f64, f64)>,
+    problems: Vec<DatasetError>,
+}
+
+impl Replay {
+    /// Opens a log file (see [`Replay::from_contents`]; `camera` is the fallback model).
+    pub fn open(
+        path: &Path,
+        topics: &Topics,
+        camera: Option<CameraModel>,
+    ) -> Result<Self, DatasetError> {
+        Self::from_contents(&read_log(path)?, topics, camera)
+    }
+
+    /// Builds a replay from a read log. The camera model is taken from the log's image channel
+    /// (our recordings store it), else `camera` is used; a log with neither, or with no usable
+    /// frame, is an error.
+    pub fn from_contents(
+        contents: &LogContents,
+        topics: &Topics,
+        camera: Option<CameraModel>,
+    ) -> Result<Self, DatasetError> {
+        let mut problems: Vec<DatasetError> = contents.damage.iter().cloned().collect();
+        // Poses and lamp states in log order, then frames matched against them.
+        let mut poses: Vec<(f64, Pose2)> = Vec::new();
+        let mut lamp: Vec<(u64, bool)> = Vec::new();
+        let mut images = Vec::new();
+        for m in &contents.messages {
+            if m.topic == topics.pose {
+                match m.pose() {
+                    Ok((p, stamp)) if p.is_finite() => poses.push((stamp, p)),
+                    Ok(_) => problems.push(m.error("non-finite pose")),
+                    Err(e) => problems.push(e),
+                }
+            } else if m.topic == topics.uv_lamp {
+                match m.decode() {
+                    Ok(RosMsg::Bool(on)) => lamp.push((m.log_time_ns, on)),
+                    Ok(other) => problems.push(m.error(format!(
+                        "expected std_msgs/msg/Bool, found {}",
+                        other.type_name()
+                    ))),
+                    Err(e) => problems.push(e),
+                }
+            } else if m.topic == topics.image {
+                images.push(m);
+            }
+        }
+        poses.sort_by(|a, b| a.0.total_cmp(&b.0));
+        lamp.sort_by_key(|l| l.0);
+        let mut recorded = None;
+        let mut arena_m = None;
+        let mut frames = Vec::new();
+        for m in images {
+            let meta = &m.channel_metadata;
+            let num = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
+            if let (Some(ax), Some(ay)) = (num(META_ARENA_X), num(META_ARENA_Y)) {
+                arena_m = Some((ax, ay));
+            }
+            let frame = match m.frame() {
+                Ok(f) => f,
+                Err(e) => {
+                    problems.push(e);
+                    continue;
+                }
+            };
+            if recorded.is_none() {
+                if let (Some(g), Some(cx), Some(cy)) = (num(META_GSD), num(META_CX), num(META_CY)) {
+                    recorded = Some(CameraModel {
+                        width: frame.width,
+                        height: frame.height,
+                        ground_sampling_m: g,
+                        centre_x_m: cx,
+                        centre_y_m: cy,
+                    });
+                }
+            }
+            let i = lamp.partition_point(|l| l.0 <= m.log_time_ns);
+            let uv_on = i > 0 && lamp[i - 1].1;
+            let j = poses.partition_point(|p| p.0 <= frame.stamp_s);
+            let pose = (j > 0).then(|| (poses[j - 1].1, poses[j - 1].0));
+            frames.push(RecordedFrame {
+                frame,
+                uv_on,
+                pose,
+                sequence: m.sequence,
+            });
+        }
+        frames.sort_by(|a, b| a.frame.stamp_s.total_cmp(&b.frame.stamp_s));
+        let Some(camera) = recorded.or(camera) else {
+            return Err(DatasetError::Corrupt {
+                path: contents.path.clone(),
+                messages_read: contents.messages.len(),
+                detail: format!(
+                    "no camera model: the image topic {} carries none and none was given",
+                    topics.image
+                ),
+            });
+        };
+        if frames.is_empty() {
+            let why = problems
+                .first()
+                .map(|p| format!(" (first problem: {p})"))
+                .unwrap_or_default();
+            return Err(DatasetError::Corrupt {
+                path: contents.path.clone(),
+                messages_read: contents.messages.len(),
+                detail: format!("no usable frame on {}{why}", topics.image),
+            });
+        }
+        let now_s = frames[0].frame.stamp_s;
+        Ok(Self {
+            frames,
+            next: 0,
+            now_s,
+            camera,
+            arena_m,
+            problems,
+        })
+    }
+
+    /// Usable frames in the log.
+    pub fn frame_count(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Frames not yet returned.
+    pub fn remaining(&self) -> usize {
+        self.frames.len() - self.next
+    }
+
+    /// What in the log could not be used.
+    pub fn problems(&self) -> &[DatasetError] {
+        &self.problems
+    }
+
+    /// The arena size stored with the log, if any.
+    pub fn arena_m(&self) -> Option<(f64, f64)> {
+        self.arena_m
+    }
+
+    /// The next frame with its lamp state and pose; `None` at the end of the log.
+    pub fn next_recorded(&mut self) -> Option<&RecordedFrame> {
+        let f = self.frames.get(self.next)?;
+        self.next += 1;
+        self.now_s = self.now_s.max(f.frame.stamp_s);
+        Some(f)
+    }
+
+    fn last(&self) -> Option<&RecordedFrame> {
+        self.next.checked_sub(1).and_then(|i| self.frames.get(i))
+    }
+
+    fn end(what: &str) -> HalError {
+        HalError::Disconnected {
+            what: what.to_string(),
+            detail: "end of the replayed log".to_string(),
+        }
+    }
+}
+
+impl ArmCamera for Replay {
+    fn capture(&mut self) -> Result<Frame, HalError> {
+        self.next_recorded()
+            .map(|f| f.frame.clone())
+            .ok_or_else(|| Self::end("arm camera"))
+    }
+
+    fn model(&self) -> CameraModel {
+        self.camera
+    }
+}
+
+impl Localization for Replay {
+    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+        let current = self.last().or_else(|| self.frames.first());
+        match current.and_then(|f| f.pose) {
+            Some(p) => Ok(p),
+            None => Err(HalError::Timeout {
+                what: "localisation (replay: no pose recorded before this frame)".to_string(),
+                after_s: 0.0,
+            }),
+        }
+    }
+}
+
+impl OmniDrive for Replay {
+    fn command(&mut self, _twist: Twist2) -> Result<(), HalError> {
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<(), HalError> {
+        Ok(())
+    }
+}
+
+impl UvLamp for Replay {
+    fn set_uv(&mut self, _on: bool) -> Result<(), HalError> {
+        Ok(())
+    }
+}
+
+impl Clock for Replay {
+    fn now_s(&self) -> f64 {
+        self.now_s
+    }
+
+    fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
+        if !(dt_s.is_finite() && dt_s >= 0.0) {
+            return Err(HalError::InvalidCommand {
+                what: "replay clock".to_string(),
+                detail: format!("wait of {dt_s} s"),
+            });
+        }
+        self.now_s += dt_s;
+        Ok(())
+    }
+}

@@ -1,0 +1,390 @@
+//! `continuum perceive IMAGE` and `continuum perceive eval DIR`: the arm-camera perception on
+//! image files, and its evaluation on a labelled set.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{anyhow, bail, Context as _};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use perception::{
+    read_frame, render_overlay, rock_ground_positions, score_image, segmenter_for, summarise,
+    uv_level, write_png, CameraModel, LabelledSet, PerceptionConfig, PerceptionError, Pose2,
+    RockSegmenter, SlicConfig,
+};
+
+use super::{Failure, InputError as _, RuntimeError as _};
+
+/// Ground sampling distance of the arm camera by default, millimetres per pixel: a 640-pixel-wide
+/// camera with a 44-degree horizontal field of view about 40 cm above the ground sees a
+/// footprint of 32 x 24 cm (the simulated Mars Lab's camera).
+const DEFAULT_GSD_MM: f64 = 0.5;
+
+/// `continuum perceive IMAGE [...]` or `continuum perceive eval DIR [...]`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct PerceiveArgs {
+    #[command(subcommand)]
+    command: Option<PerceiveCommand>,
+    /// The arm-camera image (PNG, JPEG, ...; 8-bit colour).
+    #[arg(required = true)]
+    image: Option<PathBuf>,
+    /// A frame of bare ground of the same size, the training image of the comparison (default:
+    /// each image is compared with its own majority).
+    #[arg(long, value_name = "GROUND_IMAGE")]
+    ground: Option<PathBuf>,
+    /// The image is UV-lit: report its blue-to-red ratio and UV level instead of rocks.
+    #[arg(long)]
+    uv: bool,
+    /// Rover pose `X,Y,THETA` (metres, metres, radians) for rock positions in the world frame
+    /// (default: positions relative to the footprint centre, x up the image, y to its left).
+    #[arg(long, allow_hyphen_values = true, value_name = "X,Y,THETA")]
+    pose: Option<String>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Output folder for the overlay picture.
+    #[arg(long, default_value = "out/perceive")]
+    out: PathBuf,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+/// Settings shared by both forms.
+#[derive(Debug, Args)]
+struct CommonArgs {
+    /// Ground sampling distance of the camera, millimetres of ground per pixel.
+    #[arg(long, default_value_t = DEFAULT_GSD_MM)]
+    gsd_mm: f64,
+    /// A TOML file with the keys of `perception::PerceptionConfig` (unknown keys are errors).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Use the reference superpixels (OpenCV SLICO, 10 iterations) instead of the configured
+    /// ones.
+    #[arg(long)]
+    reference: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum PerceiveCommand {
+    /// Evaluate on a labelled set (see docs/perception.md): pixel IoU, rock precision and recall,
+    /// feature accuracy.
+    Eval(EvalArgs),
+}
+
+#[derive(Debug, Args)]
+struct EvalArgs {
+    /// The labelled set's folder.
+    dir: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Output folder for eval.json.
+    #[arg(long, default_value = "out/perceive-eval")]
+    out: PathBuf,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+/// Runs `continuum perceive`.
+pub fn run(args: PerceiveArgs) -> Result<(), Failure> {
+    match &args.command {
+        Some(PerceiveCommand::Eval(eval_args)) => eval(eval_args),
+        None => perceive(&args),
+    }
+}
+
+/// Perception errors are the input's fault, except OpenCV failing.
+fn classify<T>(result: Result<T, PerceptionError>) -> Result<T, Failure> {
+    match result {
+        Err(e @ PerceptionError::OpenCv { .. }) => Err(e).runtime(),
+        other => other.input(),
+    }
+}
+
+fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failure> {
+    let mut config = match &common.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading configuration {}", path.display()))
+                .input()?;
+            toml::from_str::<PerceptionConfig>(&text)
+                .with_context(|| format!("configuration {}", path.display()))
+                .input()?
+        }
+        None => PerceptionConfig::default(),
+    };
+    if common.reference {
+        config.slic = SlicConfig::reference();
+    }
+    config
+        .validate()
+        .with_context(|| match &common.config {
+            Some(path) => format!("configuration {}", path.display()),
+            None => "configuration".to_string(),
+        })
+        .input()?;
+    if !(common.gsd_mm.is_finite() && common.gsd_mm > 0.0) {
+        return Err(anyhow!(
+            "--gsd-mm must be a positive number, not {}",
+            common.gsd_mm
+        ))
+        .input();
+    }
+    Ok(config)
+}
+
+fn parse_pose(text: &str) -> anyhow::Result<Pose2> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("--pose: `{text}` is not X,Y,THETA");
+    }
+    let mut v = [0.0f64; 3];
+    for (slot, part) in v.iter_mut().zip(&parts) {
+        *slot = part
+            .parse()
+            .map_err(|_| anyhow!("--pose: `{part}` is not a number"))?;
+        if !slot.is_finite() {
+            bail!("--pose: `{part}` is not finite");
+        }
+    }
+    Ok(Pose2::new(v[0], v[1], v[2]))
+}
+
+fn output_name(image: &Path, suffix: &str) -> String {
+    let stem = image
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("image");
+    format!("{stem}.{suffix}")
+}
+
+fn perceive(args: &PerceiveArgs) -> Result<(), Failure> {
+    let image = args
+        .image
+        .as_deref()
+        .ok_or_else(|| anyhow!("give an IMAGE, or `eval DIR`"))
+        .input()?;
+    let config = load_config(&args.common)?;
+    let pose = args
+        .pose
+        .as_deref()
+        .map(parse_pose)
+        .transpose()
+        .input()?
+        .unwrap_or_default();
+    let frame = classify(read_frame(image))?;
+    let mut out = std::io::stdout().lock();
+    if args.uv {
+        let reading = classify(uv_level(&frame, &config.uv_thresholds))
+            .map_err(|f| with_context(f, image))?;
+        if args.json {
+            let doc = serde_json::json!({
+                "image": image.display().to_string(),
+                "width": frame.width,
+                "height": frame.height,
+                "uv": reading,
+            });
+            writeln!(out, "{}", serde_json::to_string_pretty(&doc).runtime()?).runtime()?;
+        } else {
+            writeln!(
+                out,
+                "{}: blue-to-red ratio {:.4}, UV level {}",
+                image.display(),
+                reading.blue_to_red,
+                reading.level
+            )
+            .runtime()?;
+        }
+        return Ok(());
+    }
+    let ground = match &args.ground {
+        Some(path) => Some(classify(read_frame(path)).map_err(|f| with_context(f, path))?),
+        None => None,
+    };
+    let segmenter = classify(RockSegmenter::new(config, ground.as_ref()))
+        .map_err(|f| with_context(f, args.ground.as_deref().unwrap_or(image)))?;
+    let camera = CameraModel {
+        width: frame.width,
+        height: frame.height,
+        ground_sampling_m: args.common.gsd_mm * 1e-3,
+        centre_x_m: 0.0,
+        centre_y_m: 0.0,
+    };
+    let start = Instant::now();
+    let seg = classify(segmenter.detect(&frame, &camera)).map_err(|f| with_context(f, image))?;
+    let detect_ms = start.elapsed().as_secs_f64() * 1e3;
+    let positions = rock_ground_positions(&seg.rocks, &camera, pose);
+    let overlay = classify(render_overlay(&frame, &seg))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let overlay_path = args.out.join(output_name(image, "overlay.png"));
+    write_png(&overlay_path, &overlay)
+        .with_context(|| format!("writing {}", overlay_path.display()))
+        .runtime()?;
+    let [ground_sp, rock_sp, shadow_sp] = seg.class_counts();
+    if args.json {
+        let rocks: Vec<serde_json::Value> = seg
+            .rocks
+            .iter()
+            .zip(&positions)
+            .map(|(r, p)| {
+                serde_json::json!({
+                    "centroid_px": [r.centroid_px.0, r.centroid_px.1],
+                    "ground_m": [p.0, p.1],
+                    "area_px": r.area_px,
+                    "perimeter_px": r.perimeter_px,
+                    "mask_bbox": r.mask_bbox,
+                    "touches_border": r.touches_border,
+                    "features": r.features,
+                    "levels": r.levels,
+                })
+            })
+            .collect();
+        let doc = serde_json::json!({
+            "image": image.display().to_string(),
+            "width": frame.width,
+            "height": frame.height,
+            "ground_sampling_m": camera.ground_sampling_m,
+            "superpixels": {
+                "count": seg.superpixels.count,
+                "ground": ground_sp,
+                "rock": rock_sp,
+                "shadow": shadow_sp,
+            },
+            "detect_ms": detect_ms,
+            "rocks": rocks,
+            "overlay": overlay_path.display().to_string(),
+        });
+        writeln!(out, "{}", serde_json::to_string_pretty(&doc).runtime()?).runtime()?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{}: {}x{}, {} rock(s); {} superpixels ({ground_sp} ground, {rock_sp} rock, \
+         {shadow_sp} shadow); {detect_ms:.1} ms",
+        image.display(),
+        frame.width,
+        frame.height,
+        seg.rocks.len(),
+        seg.superpixels.count,
+    )
+    .runtime()?;
+    if !seg.rocks.is_empty() {
+        writeln!(
+            out,
+            "{:>3}  {:>16}  {:>18}  {:>8}  {:>6}  {:>6}  {:<7} {:<7} {:<7}",
+            "#", "centroid px", "ground m", "area cm2", "circ", "colour", "Z1", "Z2", "Z3"
+        )
+        .runtime()?;
+    }
+    for (k, (r, p)) in seg.rocks.iter().zip(&positions).enumerate() {
+        let cut = if r.touches_border {
+            "  (cut by the edge)"
+        } else {
+            ""
+        };
+        writeln!(
+            out,
+            "{:>3}  {:>16}  {:>18}  {:>8.2}  {:>6.3}  {:>6.3}  {:<7} {:<7} {:<7}{cut}",
+            k + 1,
+            format!("({:.1}, {:.1})", r.centroid_px.0, r.centroid_px.1),
+            format!("({:+.4}, {:+.4})", p.0, p.1),
+            r.features.area_m2 * 1e4,
+            r.features.circularity,
+            r.features.colour,
+            r.levels.circularity.name(),
+            r.levels.size.name(),
+            r.levels.colour.name(),
+        )
+        .runtime()?;
+    }
+    writeln!(out, "overlay: {}", overlay_path.display()).runtime()?;
+    Ok(())
+}
+
+/// Names the file in an input failure's message.
+fn with_context(failure: Failure, path: &Path) -> Failure {
+    let message = failure.error.to_string();
+    if message.contains(&path.display().to_string()) {
+        failure
+    } else {
+        Failure {
+            code: failure.code,
+            error: failure.error.context(path.display().to_string()),
+        }
+    }
+}
+
+fn eval(args: &EvalArgs) -> Result<(), Failure> {
+    let config = load_config(&args.common)?;
+    let set = classify(LabelledSet::open(&args.dir))?;
+    let segmenter = classify(segmenter_for(&set, config))?;
+    let gsd_m = args.common.gsd_mm * 1e-3;
+    let bar = ProgressBar::new(set.images.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} images, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut scores = Vec::with_capacity(set.images.len());
+    for image in &set.images {
+        let score = classify(score_image(&segmenter, image, gsd_m))
+            .map_err(|f| with_context(f, &image.image))?;
+        scores.push(score);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let report = summarise(scores);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let json = serde_json::to_string_pretty(&report).runtime()?;
+    let report_path = args.out.join("eval.json");
+    std::fs::write(&report_path, &json)
+        .with_context(|| format!("writing {}", report_path.display()))
+        .runtime()?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{json}").runtime()?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{:<24} {:>6} {:>6} {:>6} {:>7} {:>9}",
+        "image", "IoU", "rocks", "found", "matched", "time ms"
+    )
+    .runtime()?;
+    for s in &report.images {
+        writeln!(
+            out,
+            "{:<24} {:>6.3} {:>6} {:>6} {:>7} {:>9.1}",
+            s.name,
+            s.iou(),
+            s.truth_rocks,
+            s.detected_rocks,
+            s.matched,
+            s.detect_ms
+        )
+        .runtime()?;
+    }
+    let pct = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}%", 100.0 * v));
+    writeln!(
+        out,
+        "pixel IoU {:.3} (mean per image {:.3}); rocks: precision {:.3}, recall {:.3}",
+        report.pixel_iou, report.mean_image_iou, report.precision, report.recall
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "feature accuracy over matched rocks: circularity {}, size {}, colour {}; {:.1} ms per image",
+        pct(report.feature_accuracy.circularity),
+        pct(report.feature_accuracy.size),
+        pct(report.feature_accuracy.colour),
+        report.mean_detect_ms
+    )
+    .runtime()?;
+    writeln!(out, "report: {}", report_path.display()).runtime()?;
+    Ok(())
+}

@@ -1,0 +1,153 @@
+//! `continuum perceive IMAGE` and `continuum perceive eval DIR`: what a user gets, and bad input.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
+#[path = "../perception/tests/support/synth.rs"]
+mod synth;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use perception::{mask_frame, write_png, Frame, PixelEncoding};
+
+fn continuum(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_continuum"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("continuum-perceive-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn frame(img: &synth::Image) -> Frame {
+    Frame::new(
+        0.0,
+        img.width as u32,
+        img.height as u32,
+        PixelEncoding::Rgb8,
+        img.rgb.clone(),
+    )
+    .unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn perceive_prints_the_rocks_and_writes_an_overlay() {
+    let dir = temp_dir("one");
+    let scene = synth::scene(&synth::Spec::vga(), 7);
+    let image = dir.join("frame.png");
+    write_png(&image, &frame(&scene.image)).unwrap();
+    let (code, stdout, stderr) = continuum(&["perceive", s(&image), "--json", "--out", s(&dir)]);
+    assert_eq!(code, 0, "{stderr}");
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let rocks = doc["rocks"].as_array().unwrap();
+    assert!(
+        !rocks.is_empty() && rocks.len() <= scene.rocks.len() + 1,
+        "{} rocks",
+        rocks.len()
+    );
+    for rock in rocks {
+        for key in ["centroid_px", "ground_m", "levels"] {
+            assert!(!rock[key].is_null(), "rock without {key}: {rock}");
+        }
+    }
+    let overlay = image::open(dir.join("frame.overlay.png")).unwrap();
+    assert_eq!((overlay.width(), overlay.height()), (640, 480));
+    // The table form names every rock's levels.
+    let (code, stdout, _) = continuum(&["perceive", s(&image), "--out", s(&dir)]);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.contains("rock(s)") && stdout.contains("overlay"),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn perceive_uv_reports_the_level() {
+    let dir = temp_dir("uv");
+    let (img, _) = synth::uv_frame(320, 240, 0.9, 3);
+    let image = dir.join("uv.png");
+    write_png(&image, &frame(&img)).unwrap();
+    let (code, stdout, stderr) =
+        continuum(&["perceive", s(&image), "--uv", "--json", "--out", s(&dir)]);
+    assert_eq!(code, 0, "{stderr}");
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(doc["uv"]["level"], "high", "{doc}");
+    assert!(doc["uv"]["blue_to_red"].as_f64().unwrap() > 1.5, "{doc}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn perceive_eval_scores_a_labelled_set() {
+    let dir = temp_dir("eval");
+    let spec = synth::Spec::vga();
+    for seed in [40, 41, 42] {
+        let scene = synth::scene(&spec, seed);
+        write_png(&dir.join(format!("f{seed}.png")), &frame(&scene.image)).unwrap();
+        let mask = mask_frame(640, 480, &scene.mask).unwrap();
+        write_png(&dir.join(format!("f{seed}.mask.png")), &mask).unwrap();
+    }
+    let out = dir.join("out");
+    let (code, stdout, stderr) = continuum(&["perceive", "eval", s(&dir), "--out", s(&out)]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("pixel IoU"), "{stdout}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eval.json")).unwrap()).unwrap();
+    assert_eq!(report["images"].as_array().unwrap().len(), 3);
+    let iou = report["pixel_iou"].as_f64().unwrap();
+    let recall = report["recall"].as_f64().unwrap();
+    assert!(iou > 0.6 && recall > 0.5, "IoU {iou}, recall {recall}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_is_a_clear_error_and_a_non_zero_exit() {
+    let dir = temp_dir("bad");
+    let corrupt = dir.join("corrupt.png");
+    std::fs::write(&corrupt, b"\x89PNG\r\n\x1a\ntruncated").unwrap();
+    let (code, _, stderr) = continuum(&["perceive", s(&corrupt), "--out", s(&dir)]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("corrupt.png") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    let missing = dir.join("missing.png");
+    let (code, _, stderr) = continuum(&["perceive", s(&missing), "--out", s(&dir)]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("missing.png"), "{stderr}");
+    assert_eq!(stderr.matches("No such file").count(), 1, "{stderr}");
+    let config = dir.join("bad.toml");
+    std::fs::write(&config, "[slic]\nregion_size_px = 1\n").unwrap();
+    let scene = synth::scene(&synth::Spec::small(), 1);
+    let image = dir.join("f.png");
+    write_png(&image, &frame(&scene.image)).unwrap();
+    let (code, _, stderr) = continuum(&[
+        "perceive",
+        s(&image),
+        "--config",
+        s(&config),
+        "--out",
+        s(&dir),
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("region_size_px"), "{stderr}");
+    let (code, _, stderr) = continuum(&["perceive", "eval", s(&dir.join("nowhere"))]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("nowhere"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
