@@ -252,13 +252,47 @@ impl<R> Recorder<R> {
         resolution_m: f64,
         probabilities: &[i8],
     ) -> Result<(), DatasetError> {
-        if probabilities.len() != width as usize * height as usize {
+        self.log_grid(
+            |t| format!("{}{name}", t.belief_prefix),
+            stamp_s,
+            (width, height, resolution_m),
+            probabilities,
+        )
+    }
+
+    /// Writes the true location type of every cell on the ground-truth topic (values 0, 1, 2,
+    /// -1 where unknown; layout as [`Recorder::log_belief`]).
+    pub fn log_ground_truth(
+        &mut self,
+        stamp_s: f64,
+        width: u32,
+        height: u32,
+        resolution_m: f64,
+        types: &[i8],
+    ) -> Result<(), DatasetError> {
+        self.log_grid(
+            |t| t.ground_truth.clone(),
+            stamp_s,
+            (width, height, resolution_m),
+            types,
+        )
+    }
+
+    fn log_grid(
+        &mut self,
+        topic: impl FnOnce(&Topics) -> String,
+        stamp_s: f64,
+        (width, height, resolution_m): (u32, u32, f64),
+        data: &[i8],
+    ) -> Result<(), DatasetError> {
+        if data.len() != width as usize * height as usize {
             return Err(DatasetError::Write {
-                path: name.to_string(),
-                detail: format!(
-                    "{} cells for a {width}x{height} belief map",
-                    probabilities.len()
-                ),
+                path: self
+                    .log
+                    .as_ref()
+                    .map(|l| l.path.display().to_string())
+                    .unwrap_or_default(),
+                detail: format!("{} cells for a {width}x{height} grid", data.len()),
             });
         }
         let msg = RosMsg::OccupancyGrid(OccupancyGridMsg {
@@ -269,9 +303,9 @@ impl<R> Recorder<R> {
             height,
             origin_position: [0.0; 3],
             origin_orientation: [0.0, 0.0, 0.0, 1.0],
-            data: probabilities.to_vec(),
+            data: data.to_vec(),
         });
-        self.record(|t| format!("{}{name}", t.belief_prefix), stamp_s, msg);
+        self.record(topic, stamp_s, msg);
         self.error.clone().map_or(Ok(()), Err)
     }
 
@@ -287,17 +321,23 @@ impl<R> Recorder<R> {
         self.error.clone().map_or(Ok(()), Err)
     }
 
-    /// Ends the recording (writes the summary) and gives the rover back.
-    pub fn finish(mut self) -> Result<(R, RecordingStats), DatasetError> {
+    /// Ends the recording (writes the summary) and gives the rover back, with what was written
+    /// or the first write error (the file then holds everything up to its last flushed chunk).
+    pub fn finish(mut self) -> (R, Result<RecordingStats, DatasetError>) {
         if let Some(e) = self.error.take() {
-            return Err(e);
+            return (self.inner, Err(e));
         }
         let Some(mut log) = self.log.take() else {
-            return Ok((self.inner, RecordingStats::default()));
+            return (self.inner, Ok(RecordingStats::default()));
         };
-        log.writer.finish().map_err(|e| log.err(e))?;
-        log.stats.flushes += 1;
-        Ok((self.inner, log.stats))
+        let result = match log.writer.finish() {
+            Ok(_) => {
+                log.stats.flushes += 1;
+                Ok(log.stats)
+            }
+            Err(e) => Err(log.err(e)),
+        };
+        (self.inner, result)
     }
 }
 

@@ -63,7 +63,10 @@ impl Replay {
         let mut problems: Vec<DatasetError> = contents.damage.iter().cloned().collect();
         // Poses and lamp states in log order, then frames matched against them.
         let mut poses: Vec<(f64, Pose2)> = Vec::new();
-        let mut lamp: Vec<(u64, bool)> = Vec::new();
+        // The lamp's state when each image was logged, in log order: the lamp is switched on,
+        // the frame taken and the lamp switched off at one instant of the rover's clock, so
+        // only the order of the messages tells which frames were UV-lit.
+        let mut lamp_on = false;
         let mut images = Vec::new();
         for m in &contents.messages {
             if m.topic == topics.pose {
@@ -74,7 +77,7 @@ impl Replay {
                 }
             } else if m.topic == topics.uv_lamp {
                 match m.decode() {
-                    Ok(RosMsg::Bool(on)) => lamp.push((m.log_time_ns, on)),
+                    Ok(RosMsg::Bool(on)) => lamp_on = on,
                     Ok(other) => problems.push(m.error(format!(
                         "expected std_msgs/msg/Bool, found {}",
                         other.type_name()
@@ -82,15 +85,14 @@ impl Replay {
                     Err(e) => problems.push(e),
                 }
             } else if m.topic == topics.image {
-                images.push(m);
+                images.push((m, lamp_on));
             }
         }
         poses.sort_by(|a, b| a.0.total_cmp(&b.0));
-        lamp.sort_by_key(|l| l.0);
         let mut recorded = None;
         let mut arena_m = None;
         let mut frames = Vec::new();
-        for m in images {
+        for (m, uv_on) in images {
             let meta = &m.channel_metadata;
             let num = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
             if let (Some(ax), Some(ay)) = (num(META_ARENA_X), num(META_ARENA_Y)) {
@@ -114,8 +116,6 @@ impl Replay {
                     });
                 }
             }
-            let i = lamp.partition_point(|l| l.0 <= m.log_time_ns);
-            let uv_on = i > 0 && lamp[i - 1].1;
             let j = poses.partition_point(|p| p.0 <= frame.stamp_s);
             let pose = (j > 0).then(|| (poses[j - 1].1, poses[j - 1].0));
             frames.push(RecordedFrame {

@@ -15,6 +15,9 @@ pub struct Topics {
     pub belief_prefix: String,
     /// Planner decisions (`std_msgs/msg/String`, JSON text).
     pub decision: String,
+    /// Ground truth of simulated runs: the true location type of every map cell
+    /// (`nav_msgs/msg/OccupancyGrid`, cell value = type index 0, 1, 2, or -1 where unknown).
+    pub ground_truth: String,
 }
 
 impl Default for Topics {
@@ -26,6 +29,7 @@ impl Default for Topics {
             uv_lamp: "/uv_lamp".to_string(),
             belief_prefix: "/belief/".to_string(),
             decision: "/planner/decision".to_string(),
+            ground_truth: "/ground_truth/location_type".to_string(),
         }
     }
 }

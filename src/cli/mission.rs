@@ -7,12 +7,17 @@ use std::time::Instant;
 
 use anyhow::{anyhow, Context as _};
 use autonomy::knowledge::mars_network;
+use autonomy::mars::MarsBelief;
 use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
-use autonomy::mission::{run_mission, MissionConfig, MissionEnd, MissionLog, MissionSetup};
+use autonomy::mission::{
+    run_mission, run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup,
+    StepRecord,
+};
 use autonomy::occupancy::{KeepOut, SafetyMap};
 use autonomy::plan::{derive_seed, PlanRng};
 use autonomy::stats::{paired_comparison, summary};
 use clap::Args;
+use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
 use rand::SeedableRng;
 use rayon::prelude::*;
@@ -33,7 +38,7 @@ pub struct MissionFile {
 }
 
 /// Reads a mission file; unknown keys name the file.
-fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
+pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
     let Some(path) = path else {
         return Ok(MissionFile::default());
     };
@@ -56,6 +61,9 @@ pub struct MissionArgs {
     /// Output folder.
     #[arg(long, default_value = "out/mission")]
     out: PathBuf,
+    /// Do not record the run to `OUT/mission.mcap`.
+    #[arg(long)]
+    no_record: bool,
 }
 
 #[derive(Debug, Args)]
@@ -96,6 +104,38 @@ struct Outcome {
     collisions: usize,
     truth: Vec<Option<usize>>,
     start: Pose2,
+    /// What the recording holds, or why it failed (when recording).
+    recording: Option<Result<RecordingStats, String>>,
+}
+
+/// The JSON text of one decision, as recorded on the decision topic.
+fn decision_json(step: &StepRecord, index: usize) -> String {
+    serde_json::json!({
+        "step": index,
+        "motion": step.action.motion.name(),
+        "sensor": match step.action.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
+        "pose": [step.observed_from.x_m, step.observed_from.y_m, step.observed_from.theta_rad],
+        "rocks": step.rocks,
+        "uv_level": step.uv_level,
+        "remaining": step.remaining,
+        "note": step.note,
+    })
+    .to_string()
+}
+
+/// One belief map per location type: `P(L = k)` in percent, row-major from the map origin.
+fn belief_layers(belief: &MarsBelief, cells: usize) -> Vec<Vec<i8>> {
+    (0..3)
+        .map(|k| {
+            (0..cells)
+                .map(|i| {
+                    (belief.probabilities(i)[k] * 100.0)
+                        .round()
+                        .clamp(0.0, 100.0) as i8
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
@@ -104,6 +144,7 @@ fn fly(
     policy: PolicyKind,
     lab_seed: u64,
     trial_seed: u64,
+    record: Option<&Path>,
 ) -> anyhow::Result<Outcome> {
     let mut lab = MarsLab::new(file.sim.clone(), lab_seed)
         .with_context(|| format!("building the Mars Lab with seed {lab_seed}"))?;
@@ -144,8 +185,8 @@ fn fly(
         .ok_or_else(|| anyhow!("no safe start pose in the lab"))?;
     lab.teleport(start)?;
     let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(trial_seed, &[22]));
-    let log = run_mission(&mut lab, &setup, &mut planner);
     let g = setup.setting.config.grid_cells;
+    let rows = setup.setting.config.rows();
     let cell = setup.config.cell_size_m;
     let truth: Vec<Option<usize>> = (0..setup.setting.config.cells())
         .map(|i| {
@@ -154,6 +195,40 @@ fn fly(
                 .map(LocationType::index)
         })
         .collect();
+    let (log, recording) = match record {
+        None => (run_mission(&mut lab, &setup, &mut planner), None),
+        Some(path) => {
+            let options = RecorderOptions {
+                arena_m: Some(lab.arena_m()),
+                ..RecorderOptions::default()
+            };
+            let mut rover = Recorder::create(path, lab, options)?;
+            let (w, h) = (g as u32, rows as u32);
+            let types: Vec<i8> = truth.iter().map(|t| t.map_or(-1, |t| t as i8)).collect();
+            let now = hal::Clock::now_s(&rover);
+            // A failed write stops the recording, never the mission: finish() reports it.
+            let _ = rover.log_ground_truth(now, w, h, cell, &types);
+            let cells = setup.setting.config.cells();
+            let mut index = 0;
+            let log = run_mission_observed(
+                &mut rover,
+                &setup,
+                &mut planner,
+                &mut |rover: &mut Recorder<MarsLab>, step, belief| {
+                    let now = hal::Clock::now_s(rover);
+                    let _ = rover.log_decision(now, &decision_json(step, index));
+                    for (k, layer) in belief_layers(belief, cells).iter().enumerate() {
+                        let name = format!("location_type_{k}");
+                        let _ = rover.log_belief(now, &name, w, h, cell, layer);
+                    }
+                    index += 1;
+                },
+            );
+            let (back, recording) = rover.finish();
+            lab = back;
+            (log, Some(recording.map_err(|e| e.to_string())))
+        }
+    };
     let scored: Vec<f64> = truth
         .iter()
         .enumerate()
@@ -166,6 +241,7 @@ fn fly(
         truth,
         start,
         log,
+        recording,
     })
 }
 
@@ -175,6 +251,21 @@ fn end_text(end: &MissionEnd) -> String {
         MissionEnd::NoFeasibleAction => "no safe action left".to_string(),
         MissionEnd::HalFailure(e) => format!("hardware failure: {e}"),
     }
+}
+
+/// The ground corners of the camera's footprint from each pose, with whether the UV lamp was on.
+pub(super) fn sensor_footprints(
+    cam: &hal::CameraModel,
+    poses: impl Iterator<Item = (Pose2, bool)>,
+) -> Vec<([(f64, f64); 4], bool)> {
+    let (w, h) = (f64::from(cam.width), f64::from(cam.height));
+    poses
+        .map(|(p, uv)| {
+            let corners =
+                [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(u, v)| cam.pixel_to_world(p, u, v));
+            (corners, uv)
+        })
+        .collect()
 }
 
 fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Result<MissionPicture> {
@@ -192,15 +283,21 @@ fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Resu
         }
     }
     let mut path = vec![(outcome.start.x_m, outcome.start.y_m)];
-    let mut footprints = Vec::new();
-    for step in &outcome.log.steps {
-        let p = step.observed_from;
-        path.push((p.x_m, p.y_m));
-        let (w, h) = (f64::from(cam.width), f64::from(cam.height));
-        let corners =
-            [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)].map(|(u, v)| cam.pixel_to_world(p, u, v));
-        footprints.push((corners, step.action.sensor == Sensor::Uv));
-    }
+    path.extend(
+        outcome
+            .log
+            .steps
+            .iter()
+            .map(|s| (s.observed_from.x_m, s.observed_from.y_m)),
+    );
+    let footprints = sensor_footprints(
+        &cam,
+        outcome
+            .log
+            .steps
+            .iter()
+            .map(|s| (s.observed_from, s.action.sensor == Sensor::Uv)),
+    );
     let cells = outcome.log.belief.grid() * outcome.log.belief.rows();
     Ok(MissionPicture {
         arena_m: lab.arena_m(),
@@ -225,7 +322,8 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         .with_context(|| format!("creating {}", args.out.display()))
         .runtime()?;
     let wall = Instant::now();
-    let outcome = fly(&file, policy, args.seed, args.seed).input()?;
+    let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
+    let outcome = fly(&file, policy, args.seed, args.seed, record.as_deref()).input()?;
     let wall_s = wall.elapsed().as_secs_f64();
     let log = &outcome.log;
     let cameras = log
@@ -249,6 +347,14 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         "recognition": outcome.recognition,
         "collisions": outcome.collisions,
         "start": [outcome.start.x_m, outcome.start.y_m, outcome.start.theta_rad],
+        "recording": match (&outcome.recording, &record) {
+            (Some(Ok(stats)), Some(path)) => serde_json::json!({
+                "file": path.display().to_string(), "messages": stats.messages,
+                "flushes": stats.flushes,
+            }),
+            (Some(Err(e)), _) => serde_json::json!({ "error": e }),
+            _ => serde_json::Value::Null,
+        },
         "timings_s": {
             "wall": wall_s, "planning": t.planning_s, "perception": t.perception_s,
             "drive": t.drive_s, "capture": t.capture_s, "rover_clock": t.rover_s,
@@ -309,12 +415,31 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     .runtime()?;
     writeln!(out, "safety:  {} collisions", outcome.collisions).runtime()?;
     writeln!(out, "time:    {wall_s:.1} s wall for {:.1} s on the rover clock ({:.1}x); planning {:.1} s, perception {:.1} s, driving {:.1} s, capture {:.1} s", t.rover_s, t.rover_s / wall_s.max(1e-9), t.planning_s, t.perception_s, t.drive_s, t.capture_s).runtime()?;
+    let recorded = match (&outcome.recording, &record) {
+        (Some(Ok(stats)), Some(path)) => {
+            writeln!(
+                out,
+                "record:  {} ({} messages)",
+                path.display(),
+                stats.messages
+            )
+            .runtime()?;
+            ", mission.mcap"
+        }
+        _ => "",
+    };
     writeln!(
         out,
-        "results in {} (summary.json, report.png)",
+        "results in {} (summary.json, report.png{recorded})",
         args.out.display()
     )
     .runtime()?;
+    if let Some(Err(e)) = &outcome.recording {
+        return Err(anyhow!(
+            "the mission ran and its results are written, but its recording failed: {e}"
+        ))
+        .runtime();
+    }
     Ok(())
 }
 
@@ -331,7 +456,9 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     }
     let file = load(args.config.as_deref()).input()?;
     // Fail on a bad lab or mission before the trials start.
-    fly(&file, policies[0], args.seed, 0).map(|_| ()).input()?;
+    fly(&file, policies[0], args.seed, 0, None)
+        .map(|_| ())
+        .input()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))
         .runtime()?;
@@ -346,7 +473,13 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let results: Vec<(usize, PolicyKind, anyhow::Result<Outcome>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(t, p)| {
-                let r = fly(&file, p, args.seed, derive_seed(args.seed, &[30, t as u64]));
+                let r = fly(
+                    &file,
+                    p,
+                    args.seed,
+                    derive_seed(args.seed, &[30, t as u64]),
+                    None,
+                );
                 bar.inc(1);
                 (t, p, r)
             })

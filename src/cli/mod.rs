@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch of the subcommands.
 
 mod bn;
+mod dataset;
 mod experiment;
 mod mission;
 mod perceive;
@@ -67,6 +68,9 @@ enum Command {
     Sim(sim::SimCommand),
     /// One closed-loop mission of the simulated rover in the Mars Lab: plan, drive, look, learn.
     Mission(mission::MissionArgs),
+    /// Recorded runs (MCAP): what they hold, their frames and poses, offline evaluation.
+    #[command(subcommand)]
+    Dataset(dataset::DatasetCommand),
     /// Arm-camera perception on image files: rocks and their features, UV level, evaluation.
     Perceive(perceive::PerceiveArgs),
 }
@@ -79,5 +83,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Sim(cmd) => sim::run(cmd),
         Command::Mission(args) => mission::mission(&args),
         Command::Perceive(args) => perceive::run(args),
+        Command::Dataset(cmd) => dataset::run(cmd),
     }
 }

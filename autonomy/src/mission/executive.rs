@@ -391,6 +391,17 @@ pub fn run_mission<R: Rover + ?Sized>(
     setup: &MissionSetup,
     policy: &mut MarsPolicy,
 ) -> MissionLog {
+    run_mission_observed(rover, setup, policy, &mut |_, _, _| {})
+}
+
+/// [`run_mission`], calling `on_step` after every action with the rover, the action's record
+/// and the belief after its update (a recorder logs decisions and belief maps through it).
+pub fn run_mission_observed<R: Rover + ?Sized>(
+    rover: &mut R,
+    setup: &MissionSetup,
+    policy: &mut MarsPolicy,
+    on_step: &mut dyn FnMut(&mut R, &StepRecord, &MarsBelief),
+) -> MissionLog {
     let wall = Instant::now();
     let rover_start_s = rover.now_s();
     let mut timings = MissionTimings::default();
@@ -573,6 +584,7 @@ pub fn run_mission<R: Rover + ?Sized>(
             }
             None => failed_in_a_row += 1,
         }
+        on_step(rover, &record, &belief);
         steps.push(record);
         if failed_in_a_row >= setup.config.max_failed_actions.max(1) {
             break MissionEnd::HalFailure(format!(

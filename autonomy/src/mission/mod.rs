@@ -8,7 +8,7 @@ mod registry;
 
 pub use config::MissionConfig;
 pub use executive::{
-    perceive_frame, run_mission, MissionEnd, MissionError, MissionLog, MissionSetup,
-    MissionTimings, Perceived, StepRecord,
+    perceive_frame, run_mission, run_mission_observed, MissionEnd, MissionError, MissionLog,
+    MissionSetup, MissionTimings, Perceived, StepRecord,
 };
 pub use registry::{MapPlacement, RockRegistry};

@@ -1,0 +1,393 @@
+//! `continuum dataset info|export|eval FILE.mcap`: what a recorded run holds, its frames and
+//! poses as files, and the belief map rebuilt from its frames offline.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context as _};
+use autonomy::knowledge::mars_network;
+use autonomy::mars::Sensor;
+use autonomy::mission::MissionSetup;
+use autonomy::occupancy::SafetyMap;
+use clap::{Args, Subcommand};
+use datasets::msgs::RosMsg;
+use datasets::{evaluate, export, read_log, LogContents, LogInfo, Replay, Topics};
+use hal::{CameraModel, OccupancyGrid};
+use simrover::LocationType;
+
+use super::mission::{load, sensor_footprints};
+use super::{Failure, InputError as _, RuntimeError as _};
+use crate::report::{mission_map_png, MissionPicture};
+
+/// `continuum dataset ...`.
+#[derive(Debug, Subcommand)]
+pub enum DatasetCommand {
+    /// Topics, message types, counts and duration of a recorded run.
+    Info(InfoArgs),
+    /// The frames as PNG files and the poses as CSV.
+    Export(ExportArgs),
+    /// Rebuild the belief map from the recorded frames (perception and belief update, no
+    /// planning); metrics against the recorded ground truth when present; report.png.
+    Eval(EvalArgs),
+}
+
+/// Topic names, for logs recorded on the physical rover with other names.
+#[derive(Debug, Args)]
+pub struct TopicArgs {
+    /// Arm-camera topic (`sensor_msgs/msg/Image`).
+    #[arg(long, default_value = "/arm_camera/image_raw")]
+    image_topic: String,
+    /// Pose topic (`geometry_msgs/msg/PoseStamped` or `nav_msgs/msg/Odometry`).
+    #[arg(long, default_value = "/localization/pose")]
+    pose_topic: String,
+    /// UV lamp state topic (`std_msgs/msg/Bool`).
+    #[arg(long, default_value = "/uv_lamp")]
+    uv_topic: String,
+}
+
+impl TopicArgs {
+    fn topics(&self) -> Topics {
+        Topics {
+            image: self.image_topic.clone(),
+            pose: self.pose_topic.clone(),
+            uv_lamp: self.uv_topic.clone(),
+            ..Topics::default()
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// The MCAP file.
+    file: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The MCAP file.
+    file: PathBuf,
+    /// Output folder (frames as frame_NNNNN.png, frames.csv, poses.csv).
+    #[arg(long, default_value = "out/export")]
+    out: PathBuf,
+    #[command(flatten)]
+    topics: TopicArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The MCAP file.
+    file: PathBuf,
+    /// Output folder (eval.json, report.png).
+    #[arg(long, default_value = "out/dataset-eval")]
+    out: PathBuf,
+    /// The mission file the run used (`[mission]`: cell size, perception; defaults are
+    /// embedded).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Arena size `X,Y` in metres, for logs that do not store it (ours do).
+    #[arg(long, value_name = "X,Y")]
+    arena: Option<String>,
+    /// Ground sampling distance of the camera, millimetres per pixel, for logs that do not
+    /// store the camera model (ours do).
+    #[arg(long)]
+    gsd_mm: Option<f64>,
+    #[command(flatten)]
+    topics: TopicArgs,
+}
+
+/// Runs a dataset command.
+pub fn run(cmd: DatasetCommand) -> Result<(), Failure> {
+    match cmd {
+        DatasetCommand::Info(args) => info(&args),
+        DatasetCommand::Export(args) => export_cmd(&args),
+        DatasetCommand::Eval(args) => eval(&args),
+    }
+}
+
+/// Reads a log; damage after some messages is a warning, not an error.
+fn open(path: &Path) -> Result<LogContents, Failure> {
+    let contents = read_log(path).input()?;
+    if let Some(damage) = &contents.damage {
+        tracing::warn!(
+            "{damage}; using the {} messages before it",
+            contents.messages.len()
+        );
+        #[allow(clippy::print_stderr)]
+        {
+            eprintln!("warning: {damage}; using the messages before it");
+        }
+    }
+    Ok(contents)
+}
+
+fn info(args: &InfoArgs) -> Result<(), Failure> {
+    let contents = open(&args.file)?;
+    let info = LogInfo::of(&contents);
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let doc = serde_json::json!({
+            "file": args.file.display().to_string(),
+            "messages": info.messages,
+            "start_s": info.start_s,
+            "end_s": info.end_s,
+            "duration_s": info.duration_s(),
+            "damaged": contents.damage.as_ref().map(ToString::to_string),
+            "topics": info.topics.iter().map(|t| serde_json::json!({
+                "topic": t.topic, "type": t.schema, "count": t.count,
+                "first_s": t.first_s, "last_s": t.last_s,
+            })).collect::<Vec<_>>(),
+        });
+        writeln!(out, "{}", serde_json::to_string_pretty(&doc).runtime()?).runtime()?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{}: {} messages over {:.1} s",
+        args.file.display(),
+        info.messages,
+        info.duration_s()
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "{:<36} {:<32} {:>7} {:>9}",
+        "topic", "type", "count", "rate Hz"
+    )
+    .runtime()?;
+    for t in &info.topics {
+        let span = t.last_s - t.first_s;
+        let rate = if span > 0.0 && t.count > 1 {
+            format!("{:.2}", (t.count - 1) as f64 / span)
+        } else {
+            "-".to_string()
+        };
+        writeln!(
+            out,
+            "{:<36} {:<32} {:>7} {:>9}",
+            t.topic, t.schema, t.count, rate
+        )
+        .runtime()?;
+    }
+    Ok(())
+}
+
+fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
+    let contents = open(&args.file)?;
+    let summary = export(&contents, &args.topics.topics(), &args.out).runtime()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{} frames and {} poses written to {} (frames.csv, poses.csv)",
+        summary.frames,
+        summary.poses,
+        args.out.display()
+    )
+    .runtime()?;
+    for p in &summary.problems {
+        writeln!(out, "skipped: {p}").runtime()?;
+    }
+    Ok(())
+}
+
+fn parse_arena(text: &str) -> anyhow::Result<(f64, f64)> {
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--arena: `{text}` is not X,Y"))?;
+    match parts[..] {
+        [x, y] if x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 => Ok((x, y)),
+        _ => Err(anyhow!("--arena: `{text}` is not two positive sizes X,Y")),
+    }
+}
+
+/// The last recorded ground truth, if the log holds one of the map's size.
+fn ground_truth(
+    contents: &LogContents,
+    topics: &Topics,
+    cells: usize,
+) -> Option<Vec<Option<usize>>> {
+    contents
+        .messages
+        .iter()
+        .rev()
+        .filter(|m| m.topic == topics.ground_truth)
+        .find_map(|m| match m.decode() {
+            Ok(RosMsg::OccupancyGrid(g)) if g.data.len() == cells => Some(
+                g.data
+                    .iter()
+                    .map(|&v| usize::try_from(v).ok().filter(|&v| v < 3))
+                    .collect(),
+            ),
+            _ => None,
+        })
+}
+
+fn eval(args: &EvalArgs) -> Result<(), Failure> {
+    let file = load(args.config.as_deref()).input()?;
+    let contents = open(&args.file)?;
+    let topics = args.topics.topics();
+    let fallback = args.gsd_mm.map(|gsd| {
+        let c = simrover::SimConfig::default().camera;
+        CameraModel {
+            width: c.width,
+            height: c.height,
+            ground_sampling_m: gsd * 1e-3,
+            centre_x_m: c.centre_x_m,
+            centre_y_m: c.centre_y_m,
+        }
+    });
+    let mut replay = Replay::from_contents(&contents, &topics, fallback).input()?;
+    let arena = match (&args.arena, replay.arena_m()) {
+        (Some(text), _) => parse_arena(text).input()?,
+        (None, Some(a)) => a,
+        (None, None) => {
+            return Err(anyhow!(
+                "{}: the log does not store the arena's size; give --arena X,Y",
+                args.file.display()
+            ))
+            .input()
+        }
+    };
+    let camera = hal::ArmCamera::model(&replay);
+    // Offline there is no driving: the safety map only has to cover the arena.
+    let resolution = 0.1;
+    let (w, h) = (
+        (arena.0 / resolution).ceil() as usize,
+        (arena.1 / resolution).ceil() as usize,
+    );
+    let grid = OccupancyGrid::new(resolution, 0.0, 0.0, w, h, vec![false; w * h])
+        .map_err(|e| anyhow!("{e}"))
+        .input()?;
+    let safety = SafetyMap {
+        grid,
+        keep_out: Vec::new(),
+        clearance_m: 0.0,
+    };
+    let net = mars_network().runtime()?;
+    let setup = MissionSetup::new(file.mission.clone(), &net, safety, camera, arena, None)
+        .with_context(|| format!("setting up the evaluation of {}", args.file.display()))
+        .input()?;
+    let report = evaluate(&mut replay, &setup);
+    let cells = report.belief.grid() * report.belief.rows();
+    let truth = ground_truth(&contents, &topics, cells);
+    let recognition = truth.as_ref().map(|truth| {
+        let scored: Vec<f64> = truth
+            .iter()
+            .enumerate()
+            .filter_map(|(i, t)| t.map(|t| report.belief.probabilities(i)[t]))
+            .collect();
+        scored.iter().sum::<f64>() / scored.len().max(1) as f64
+    });
+    let accuracy = truth.as_ref().map(|truth| {
+        let (mut right, mut n) = (0usize, 0usize);
+        for (i, t) in truth.iter().enumerate() {
+            if let Some(t) = *t {
+                let p = report.belief.probabilities(i);
+                let best = (0..3).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap_or(0);
+                right += usize::from(best == t);
+                n += 1;
+            }
+        }
+        right as f64 / n.max(1) as f64
+    });
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let cameras = report
+        .steps
+        .iter()
+        .filter(|s| s.sensor == Sensor::Camera)
+        .count();
+    let doc = serde_json::json!({
+        "file": args.file.display().to_string(),
+        "frames": report.steps.len(),
+        "camera_frames": cameras,
+        "uv_frames": report.steps.len() - cameras,
+        "frames_used": report.frames_used(),
+        "rocks_registered": report.rocks_registered,
+        "info_gain_nats": report.info_gain(),
+        "recognition": recognition,
+        "map_accuracy": accuracy,
+        "problems": replay.problems().iter().map(ToString::to_string).collect::<Vec<_>>(),
+        "wall_s": report.wall_s,
+        "steps": report.steps.iter().map(|s| serde_json::json!({
+            "stamp_s": s.stamp_s,
+            "sensor": match s.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
+            "pose": s.pose.map(|p| [p.x_m, p.y_m, p.theta_rad]),
+            "rocks": s.rocks, "uv_level": s.uv_level, "used": s.used, "note": s.note,
+        })).collect::<Vec<_>>(),
+    });
+    let json_path = args.out.join("eval.json");
+    std::fs::write(&json_path, serde_json::to_string_pretty(&doc).runtime()?)
+        .with_context(|| format!("writing {}", json_path.display()))
+        .runtime()?;
+    let poses: Vec<_> = report
+        .steps
+        .iter()
+        .filter_map(|s| s.pose.map(|p| (p, s.sensor == Sensor::Uv)))
+        .collect();
+    let picture = MissionPicture {
+        arena_m: arena,
+        cell_m: file.mission.cell_size_m,
+        grid_width: report.belief.grid(),
+        truth: truth.clone().unwrap_or_else(|| vec![None; cells]),
+        belief: (0..cells)
+            .map(|i| *report.belief.probabilities(i))
+            .collect(),
+        type_names: LocationType::ALL.map(|t| t.name().to_string()),
+        obstacles: Vec::new(),
+        path: poses.iter().map(|(p, _)| (p.x_m, p.y_m)).collect(),
+        footprints: sensor_footprints(&camera, poses.iter().copied()),
+        title: format!(
+            "offline evaluation of {}: {} of {} frames used, {:.1} nats",
+            args.file
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            report.frames_used(),
+            report.steps.len(),
+            report.info_gain()
+        ),
+    };
+    mission_map_png(&args.out.join("report.png"), &picture).runtime()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{}: {} frames ({} camera, {} UV), {} used; {} rocks registered",
+        args.file.display(),
+        report.steps.len(),
+        cameras,
+        report.steps.len() - cameras,
+        report.frames_used(),
+        report.rocks_registered
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "learned: {:.2} nats of information",
+        report.info_gain()
+    )
+    .runtime()?;
+    match (recognition, accuracy) {
+        (Some(r), Some(a)) => writeln!(
+            out,
+            "against the recorded ground truth: recognition score {r:.4}, most likely type right in {:.1}% of cells",
+            100.0 * a
+        )
+        .runtime()?,
+        _ => writeln!(out, "no ground truth in the log: no metrics").runtime()?,
+    }
+    for p in replay.problems() {
+        writeln!(out, "skipped: {p}").runtime()?;
+    }
+    writeln!(
+        out,
+        "results in {} (eval.json, report.png)",
+        args.out.display()
+    )
+    .runtime()?;
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! `continuum mission` records to MCAP; `continuum dataset info|export|eval` read the record.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn continuum(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_continuum"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("continuum-dataset-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// One recorded random-policy mission (camera and UV actions), shared by the tests below.
+fn recorded_mission(dir: &Path) -> PathBuf {
+    let (code, stdout, stderr) = continuum(&[
+        "mission",
+        "--policy",
+        "random",
+        "--seed",
+        "2",
+        "--out",
+        s(dir),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("mission.mcap"), "{stdout}");
+    dir.join("mission.mcap")
+}
+
+#[test]
+fn offline_evaluation_of_a_recorded_mission_rebuilds_its_belief() {
+    let dir = temp_dir("eval");
+    let mcap = recorded_mission(&dir);
+    let summary = json(&dir.join("summary.json"));
+    let out = dir.join("eval");
+    let (code, stdout, stderr) = continuum(&["dataset", "eval", s(&mcap), "--out", s(&out)]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("recognition score"), "{stdout}");
+    let eval = json(&out.join("eval.json"));
+    assert_eq!(eval["frames"], summary["actions"]);
+    assert_eq!(eval["uv_frames"], summary["uv_actions"]);
+    assert!(summary["uv_actions"].as_u64().unwrap() > 0);
+    // The same frames from the same poses through the same perception and update: the same
+    // belief.
+    let online = summary["info_gain_nats"].as_f64().unwrap();
+    let offline = eval["info_gain_nats"].as_f64().unwrap();
+    assert!(
+        (online - offline).abs() < 1e-6,
+        "online {online}, offline {offline}"
+    );
+    let r_on = summary["recognition"].as_f64().unwrap();
+    let r_off = eval["recognition"].as_f64().unwrap();
+    assert!((r_on - r_off).abs() < 1e-9, "recognition {r_on} vs {r_off}");
+    assert!(image::open(out.join("report.png")).is_ok());
+
+    // info: every stream with its ROS 2 type.
+    let (code, stdout, stderr) = continuum(&["dataset", "info", s(&mcap), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let info: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let types: Vec<(String, String, u64)> = info["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            (
+                t["topic"].as_str().unwrap().to_string(),
+                t["type"].as_str().unwrap().to_string(),
+                t["count"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    let count = |ty: &str| types.iter().filter(|t| t.1 == ty).map(|t| t.2).sum::<u64>();
+    assert_eq!(
+        count("sensor_msgs/msg/Image"),
+        summary["actions"].as_u64().unwrap()
+    );
+    assert!(count("geometry_msgs/msg/PoseStamped") > 0);
+    assert!(count("geometry_msgs/msg/Twist") > 0);
+    assert!(count("std_msgs/msg/Bool") > 0);
+    assert_eq!(
+        count("std_msgs/msg/String"),
+        summary["actions"].as_u64().unwrap()
+    );
+    assert_eq!(
+        count("nav_msgs/msg/OccupancyGrid"),
+        3 * summary["actions"].as_u64().unwrap() + 1
+    );
+
+    // export: one PNG per frame and the poses.
+    let exported = dir.join("export");
+    let (code, _, stderr) = continuum(&["dataset", "export", s(&mcap), "--out", s(&exported)]);
+    assert_eq!(code, 0, "{stderr}");
+    let pngs = std::fs::read_dir(&exported)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count() as u64;
+    assert_eq!(pngs, summary["actions"].as_u64().unwrap());
+    let poses = std::fs::read_to_string(exported.join("poses.csv")).unwrap();
+    assert_eq!(poses.lines().next().unwrap(), "stamp_s,x_m,y_m,theta_rad");
+    assert_eq!(
+        poses.lines().count() as u64,
+        count("geometry_msgs/msg/PoseStamped") + 1
+    );
+
+    // A log cut short (a crash) still reads and evaluates up to the break.
+    let bytes = std::fs::read(&mcap).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let (code, stdout, stderr) = continuum(&["dataset", "info", s(&cut)]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("warning"), "{stderr}");
+    assert!(stdout.contains("sensor_msgs/msg/Image"), "{stdout}");
+    let (code, _, stderr) = continuum(&["dataset", "eval", s(&cut), "--out", s(&dir.join("cut"))]);
+    assert_eq!(code, 0, "{stderr}");
+    let part = json(&dir.join("cut").join("eval.json"));
+    let frames = part["frames"].as_u64().unwrap();
+    assert!(
+        frames > 0 && frames < summary["actions"].as_u64().unwrap(),
+        "{frames} frames"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_logs_are_clear_errors() {
+    let dir = temp_dir("bad");
+    let junk = dir.join("junk.mcap");
+    std::fs::write(&junk, b"not an mcap file").unwrap();
+    let out = dir.join("out");
+    for args in [
+        vec!["dataset", "info", s(&junk)],
+        vec!["dataset", "export", s(&junk), "--out", s(&out)],
+        vec!["dataset", "eval", s(&junk), "--out", s(&out)],
+    ] {
+        let (code, _, stderr) = continuum(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("junk.mcap") && !stderr.contains("panicked"),
+            "{stderr}"
+        );
+    }
+    let (code, _, stderr) = continuum(&["dataset", "info", s(&dir.join("absent.mcap"))]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("absent.mcap"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_mission_without_recording_writes_no_log() {
+    let dir = temp_dir("norecord");
+    let (code, _, stderr) = continuum(&["mission", "--seed", "3", "--no-record", "--out", s(&dir)]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!dir.join("mission.mcap").exists());
+    assert!(json(&dir.join("summary.json"))["recording"].is_null());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
