@@ -48,6 +48,16 @@ pub enum DatasetError {
         /// What is wrong.
         detail: String,
     },
+    /// A field data set (manifest and images) that cannot be used.
+    #[error("{path}{}: {detail}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Field {
+        /// The file.
+        path: String,
+        /// The manifest line, counting the header as line 1.
+        line: Option<usize>,
+        /// What is wrong.
+        detail: String,
+    },
     /// Writing the log failed.
     #[error("recording {path}: {detail}")]
     Write {

@@ -2,12 +2,13 @@
 //! CDR messages) through a decorator over any `hal` rover, reading and summarising such logs
 //! (ours or rosbag2's), replaying them as a `hal` rover, exporting their frames and poses, and
 //! evaluating recorded image datasets offline through the executive's perception and belief
-//! update.
+//! update; and field data sets of (ground image, spectrometer count) pairs for the MVP study.
 
 mod cdr;
 mod error;
 mod eval;
 mod export;
+mod field;
 pub mod msgs;
 mod reader;
 mod recorder;
@@ -18,6 +19,10 @@ pub use cdr::{CdrReader, CdrWriter, CDR_LE_HEADER};
 pub use error::DatasetError;
 pub use eval::{evaluate, lattice_of, EvalReport, EvalStep};
 pub use export::{export, save_png, ExportSummary};
+pub use field::{
+    image_features, load_field_samples, read_manifest, write_synthetic_field_set, FieldEntry,
+    SyntheticFieldSpec, SyntheticFieldSummary, TERRAIN_NAMES,
+};
 pub use reader::{
     image_to_frame, planar, read_log, read_log_bytes, LogContents, LogInfo, LogMessage, TopicInfo,
 };

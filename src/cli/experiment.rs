@@ -28,6 +28,12 @@ pub enum ExperimentCommand {
     Mvp(MvpArgs),
     /// The rover experiment in the simulated Mars Lab (paper Table III).
     Marslab(super::mission::MarsLabArgs),
+    /// The MVP field-data experiment on (ground image, NSS count) pairs (paper Sec. VII-E).
+    #[command(name = "mvp-data")]
+    MvpData(super::field::MvpDataArgs),
+    /// Write a labelled synthetic MVP-like field set (the MVP field data is not public).
+    #[command(name = "mvp-synth")]
+    MvpSynth(super::field::MvpSynthArgs),
 }
 
 #[derive(Debug, Args)]
@@ -103,11 +109,13 @@ pub fn run(cmd: ExperimentCommand) -> Result<(), Failure> {
         ExperimentCommand::Mars(args) => mars(&args),
         ExperimentCommand::Mvp(args) => mvp(&args),
         ExperimentCommand::Marslab(args) => super::mission::marslab(&args),
+        ExperimentCommand::MvpData(args) => super::field::mvp_data(&args),
+        ExperimentCommand::MvpSynth(args) => super::field::synth(&args),
     }
 }
 
 /// A progress bar over `total` trials.
-fn trial_bar(total: u64) -> ProgressBar {
+pub(super) fn trial_bar(total: u64) -> ProgressBar {
     let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} trials, eta {eta}")
@@ -117,7 +125,7 @@ fn trial_bar(total: u64) -> ProgressBar {
 }
 
 /// What the plots need of a trial record of any study.
-trait Trial {
+pub(super) trait Trial {
     fn budget(&self) -> u32;
     fn policy_name(&self) -> &'static str;
     fn info_gain(&self) -> f64;
@@ -155,7 +163,7 @@ impl Trial for MvpTrial {
 }
 
 /// Writes `info_gain.png` and `recognition.png`: one group per budget, one box per policy.
-fn study_plots<R: Trial>(
+pub(super) fn study_plots<R: Trial>(
     out: &Path,
     study: &str,
     budgets: &[u32],
@@ -360,7 +368,7 @@ fn write_trials(path: &Path, records: &[TrialRecord]) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn parse_mvp_policies(text: &str) -> anyhow::Result<Vec<MvpPolicyKind>> {
+pub(super) fn parse_mvp_policies(text: &str) -> anyhow::Result<Vec<MvpPolicyKind>> {
     let mut policies = Vec::new();
     for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let p = MvpPolicyKind::parse(name).ok_or_else(|| {

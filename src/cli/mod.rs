@@ -3,6 +3,7 @@
 mod bn;
 mod dataset;
 mod experiment;
+mod field;
 mod mission;
 mod perceive;
 mod sim;

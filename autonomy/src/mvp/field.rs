@@ -303,6 +303,8 @@ pub struct FieldTrial {
     pub map: usize,
     /// Policy.
     pub policy: MvpPolicyKind,
+    /// Budget.
+    pub budget: u32,
     /// Information gain on water, nats.
     pub info_gain: f64,
     /// Recognition score of water.
@@ -341,11 +343,13 @@ impl Default for FieldStudyPlan {
     }
 }
 
-/// Runs `plan.maps` random grids of the field samples with each policy.
+/// Runs `plan.maps` random grids of the field samples with each policy, calling `progress`
+/// after every mission.
 pub fn run_field_study(
     samples: &[FieldSample],
     base: &BayesNet,
     plan: &FieldStudyPlan,
+    progress: &dyn Fn(),
 ) -> Result<(FieldModel, Vec<FieldTrial>), FieldError> {
     let FieldStudyPlan {
         grid,
@@ -406,9 +410,11 @@ pub fn run_field_study(
             );
             let out = run_mvp_mission(&setting, &world, belief, budget, &mut planner, 0)
                 .map_err(|e| FieldError::Study(MvpError::Prior(e.to_string())))?;
+            progress();
             trials.push(FieldTrial {
                 map: m,
                 policy,
+                budget,
                 info_gain: out.info_gain,
                 recognition: out.recognition,
                 nss_readings: out.nss_readings,

@@ -1,0 +1,252 @@
+//! `continuum experiment mvp-data DIR` (the MVP field-data experiment, paper Sec. VII-E) and
+//! `continuum experiment mvp-synth --out DIR` (a labelled synthetic field set in its layout).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{anyhow, Context as _};
+use autonomy::knowledge::mvp_network;
+use autonomy::mvp::{run_field_study, FieldStudyPlan, FieldTrial, MvpPolicyKind};
+use autonomy::stats::{paired_comparison, summary};
+use clap::Args;
+use datasets::{load_field_samples, write_synthetic_field_set, SyntheticFieldSpec, TERRAIN_NAMES};
+
+use super::experiment::{parse_mvp_policies, study_plots, trial_bar, Trial};
+use super::{Failure, InputError as _, RuntimeError as _};
+
+#[derive(Debug, Args)]
+pub struct MvpDataArgs {
+    /// The field data set: manifest.csv (image,nss_count,terrain) and its images.
+    dir: PathBuf,
+    /// Random 10x10 grids the pairs are redistributed into.
+    #[arg(long, default_value_t = 20)]
+    maps: usize,
+    /// Budget of every mission.
+    #[arg(long, default_value_t = 40)]
+    budget: u32,
+    /// Cost of a spectrometer reading (the paper uses 2 and 5; a move costs 1).
+    #[arg(long, default_value_t = 5)]
+    nss_cost: u32,
+    /// Policies, comma-separated: mcts, lawnmower, greedy, random.
+    #[arg(long, default_value = "mcts,lawnmower")]
+    policies: String,
+    /// Seed of the grids and the planners.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "out/experiment-mvp-data")]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct MvpSynthArgs {
+    /// Output folder of the set.
+    #[arg(long, default_value = "out/mvp-synthetic")]
+    out: PathBuf,
+    /// Pairs.
+    #[arg(long, default_value_t = 100)]
+    pairs: usize,
+    /// Labelled pairs per terrain class.
+    #[arg(long, default_value_t = 10)]
+    labelled: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+impl Trial for FieldTrial {
+    fn budget(&self) -> u32 {
+        self.budget
+    }
+    fn policy_name(&self) -> &'static str {
+        self.policy.name()
+    }
+    fn info_gain(&self) -> f64 {
+        self.info_gain
+    }
+    fn recognition(&self) -> f64 {
+        self.recognition
+    }
+}
+
+/// `experiment mvp-synth`.
+pub fn synth(args: &MvpSynthArgs) -> Result<(), Failure> {
+    let spec = SyntheticFieldSpec {
+        pairs: args.pairs,
+        labelled_per_class: args.labelled,
+        ..SyntheticFieldSpec::default()
+    };
+    let s = write_synthetic_field_set(&args.out, &spec, args.seed).input()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{} synthetic pairs ({} labelled) in {}: terrain {} / {} / {} ({}), water low/medium/high {} / {} / {}",
+        args.pairs,
+        s.labelled,
+        args.out.display(),
+        s.per_terrain[0],
+        s.per_terrain[1],
+        s.per_terrain[2],
+        TERRAIN_NAMES.join(" / "),
+        s.per_water[0],
+        s.per_water[1],
+        s.per_water[2],
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "manifest.csv lists the pairs; truth.csv holds every pair's classes"
+    )
+    .runtime()?;
+    Ok(())
+}
+
+fn fmt_matrix(m: &[f64; 9]) -> String {
+    m.chunks(3)
+        .map(|r| format!("[{:.2}, {:.2}, {:.2}]", r[0], r[1], r[2]))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// `experiment mvp-data`.
+pub fn mvp_data(args: &MvpDataArgs) -> Result<(), Failure> {
+    let policies = parse_mvp_policies(&args.policies).input()?;
+    if args.maps < 2 {
+        return Err(anyhow!(
+            "--maps must be at least 2 (the comparison is paired)"
+        ))
+        .input();
+    }
+    if args.nss_cost == 0 {
+        return Err(anyhow!("--nss-cost must be positive")).input();
+    }
+    let samples = load_field_samples(&args.dir).input()?;
+    let net = mvp_network().runtime()?;
+    let plan = FieldStudyPlan {
+        maps: args.maps,
+        budget: args.budget,
+        nss_cost: args.nss_cost,
+        policies: policies.clone(),
+        seed: args.seed,
+        ..FieldStudyPlan::default()
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let bar = trial_bar((plan.maps * plan.policies.len()) as u64);
+    let started = Instant::now();
+    let (model, trials) = run_field_study(&samples, &net, &plan, &|| bar.inc(1)).input()?;
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+
+    let path = args.out.join("trials.csv");
+    let mut csv_text = String::from("map,policy,budget,info_gain_nats,recognition,nss_readings\n");
+    for t in &trials {
+        let _ = writeln!(
+            csv_text,
+            "{},{},{},{:.6},{:.6},{}",
+            t.map,
+            t.policy.name(),
+            t.budget,
+            t.info_gain,
+            t.recognition,
+            t.nss_readings
+        );
+    }
+    std::fs::write(&path, csv_text)
+        .with_context(|| format!("writing {}", path.display()))
+        .runtime()?;
+
+    let of = |p: MvpPolicyKind, f: fn(&FieldTrial) -> f64| -> Vec<f64> {
+        trials.iter().filter(|t| t.policy == p).map(f).collect()
+    };
+    let reference = policies
+        .contains(&MvpPolicyKind::Mcts)
+        .then_some(MvpPolicyKind::Mcts);
+    let mut md = format!(
+        "# MVP field-data experiment (paper Sec. VII-E)\n\n{} pairs from `{}` ({} labelled), {} random {}x{} grids, budget {}, NSS cost {}, seed {}.\n\n",
+        samples.len(),
+        args.dir.display(),
+        samples.iter().filter(|s| s.terrain.is_some()).count(),
+        plan.maps,
+        plan.grid,
+        plan.grid,
+        plan.budget,
+        plan.nss_cost,
+        plan.seed
+    );
+    let _ = writeln!(
+        md,
+        "Terrain classifier centres (luma median, IQR): {}",
+        model
+            .classifier
+            .centres
+            .iter()
+            .zip(TERRAIN_NAMES)
+            .map(|(c, n)| format!("{n} ({:.3}, {:.3})", c[0], c[1]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(
+        md,
+        "\nCamera model P(Z_I | T), leave-one-out: {}",
+        fmt_matrix(&model.classifier.confusion)
+    );
+    let _ = writeln!(
+        md,
+        "\nNSS count clusters (low, medium, high): centres {:.1}, {:.1}, {:.1}; P(Z_S | W): {}\n",
+        model.clusters.centres[0],
+        model.clusters.centres[1],
+        model.clusters.centres[2],
+        fmt_matrix(&model.clusters.confusion)
+    );
+    md.push_str("| policy | information gain mu (sigma) | p | d | recognition mu (sigma) | p | d | NSS readings |\n|---|---|---|---|---|---|---|---|\n");
+    for &p in &policies {
+        let gain = of(p, |t| t.info_gain);
+        let rec = of(p, |t| t.recognition);
+        let readings = of(p, |t| f64::from(t.nss_readings));
+        let (g, r) = (summary(&gain), summary(&rec));
+        let cmp = |xs: &[f64], f: fn(&FieldTrial) -> f64| match reference {
+            Some(m) if m != p => paired_comparison(xs, &of(m, f))
+                .map(|c| {
+                    (
+                        format!("{:.2e}", c.p_two_sided),
+                        format!("{:.2}", c.cohens_d),
+                    )
+                })
+                .unwrap_or_else(|_| ("-".into(), "-".into())),
+            _ => ("-".into(), "-".into()),
+        };
+        let (gp, gd) = cmp(&gain, |t| t.info_gain);
+        let (rp, rd) = cmp(&rec, |t| t.recognition);
+        let _ = writeln!(
+            md,
+            "| {} | {:.2} ({:.2}) | {gp} | {gd} | {:.4} ({:.4}) | {rp} | {rd} | {:.1} |",
+            p.name(),
+            g.mean,
+            g.sd,
+            r.mean,
+            r.sd,
+            summary(&readings).mean
+        );
+    }
+    md.push_str("\np and d: paired t-test and Cohen's d of each policy against MCTS-50 over the same grids.\n");
+    let md_path = args.out.join("summary.md");
+    std::fs::write(&md_path, &md)
+        .with_context(|| format!("writing {}", md_path.display()))
+        .runtime()?;
+    let names: Vec<&'static str> = policies.iter().map(|p| p.name()).collect();
+    study_plots(&args.out, "MVP field data", &[plan.budget], &names, &trials).runtime()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{md}").runtime()?;
+    writeln!(
+        out,
+        "{} missions in {wall_s:.1} s; results in {} (trials.csv, summary.md, info_gain.png, recognition.png)",
+        trials.len(),
+        args.out.display()
+    )
+    .runtime()?;
+    Ok(())
+}
