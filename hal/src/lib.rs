@@ -16,3 +16,6 @@ pub use frame::{body_to_world, CameraModel, Frame, PixelEncoding};
 pub use geometry::{wrap_angle_rad, Pose2, Twist2};
 pub use occupancy::OccupancyGrid;
 pub use traits::{ArmCamera, Clock, Localization, OmniDrive, Rover, UvLamp};
+
+#[cfg(feature = "ros2")]
+pub mod ros2;

@@ -382,8 +382,10 @@ mod tests {
             "{}",
             bar.features.circularity
         );
+        // The median comes from a histogram: exact to half a bin, scaled by albedo / ground.
+        let half_bin = 0.5 / f64::from(BRIGHTNESS_BINS_PER_UNIT) * 0.3 / 0.5;
         assert!(
-            (bar.features.colour - 0.6).abs() < 1e-6,
+            (bar.features.colour - 0.6).abs() <= half_bin + 1e-9,
             "{}",
             bar.features.colour
         );

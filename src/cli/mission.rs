@@ -10,8 +10,7 @@ use autonomy::knowledge::mars_network;
 use autonomy::mars::MarsBelief;
 use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
 use autonomy::mission::{
-    run_mission, run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup,
-    StepRecord,
+    run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, StepRecord,
 };
 use autonomy::occupancy::{KeepOut, SafetyMap};
 use autonomy::plan::{derive_seed, PlanRng};
@@ -88,7 +87,7 @@ pub struct MarsLabArgs {
     out: PathBuf,
 }
 
-fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
+pub(super) fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
     PolicyKind::parse(name.trim()).ok_or_else(|| {
         anyhow!(
             "unknown policy `{}` (known: random, fixed, greedy, mcts)",
@@ -105,7 +104,7 @@ struct Outcome {
     truth: Vec<Option<usize>>,
     start: Pose2,
     /// What the recording holds, or why it failed (when recording).
-    recording: Option<Result<RecordingStats, String>>,
+    recording: RecordingOutcome,
 }
 
 /// The JSON text of one decision, as recorded on the decision topic.
@@ -138,14 +137,25 @@ fn belief_layers(belief: &MarsBelief, cells: usize) -> Vec<Vec<i8>> {
         .collect()
 }
 
-/// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
-fn fly(
+/// The lab, the mission and the rover at its start, before the first action.
+pub(super) struct Prepared {
+    /// The simulated lab (also the a-priori map of a rover driven over ROS 2).
+    pub lab: MarsLab,
+    /// The mission's setup.
+    pub setup: MissionSetup,
+    /// The start pose (the lab's rover is placed there).
+    pub start: Pose2,
+    /// The true location type of every map cell.
+    pub truth: Vec<Option<usize>>,
+}
+
+/// Builds the lab and the mission and puts the lab's rover at a random safe start, drawn from
+/// `trial_seed` (the same start for every policy, and for `sim-bridge` and `rover`).
+pub(super) fn prepare(
     file: &MissionFile,
-    policy: PolicyKind,
     lab_seed: u64,
     trial_seed: u64,
-    record: Option<&Path>,
-) -> anyhow::Result<Outcome> {
+) -> anyhow::Result<Prepared> {
     let mut lab = MarsLab::new(file.sim.clone(), lab_seed)
         .with_context(|| format!("building the Mars Lab with seed {lab_seed}"))?;
     let net = mars_network()?;
@@ -184,9 +194,7 @@ fn fly(
         })
         .ok_or_else(|| anyhow!("no safe start pose in the lab"))?;
     lab.teleport(start)?;
-    let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(trial_seed, &[22]));
     let g = setup.setting.config.grid_cells;
-    let rows = setup.setting.config.rows();
     let cell = setup.config.cell_size_m;
     let truth: Vec<Option<usize>> = (0..setup.setting.config.cells())
         .map(|i| {
@@ -195,48 +203,106 @@ fn fly(
                 .map(LocationType::index)
         })
         .collect();
-    let (log, recording) = match record {
-        None => (run_mission(&mut lab, &setup, &mut planner), None),
-        Some(path) => {
-            let options = RecorderOptions {
-                arena_m: Some(lab.arena_m()),
-                ..RecorderOptions::default()
-            };
-            let mut rover = Recorder::create(path, lab, options)?;
-            let (w, h) = (g as u32, rows as u32);
-            let types: Vec<i8> = truth.iter().map(|t| t.map_or(-1, |t| t as i8)).collect();
-            let now = hal::Clock::now_s(&rover);
-            // A failed write stops the recording, never the mission: finish() reports it.
-            let _ = rover.log_ground_truth(now, w, h, cell, &types);
-            let cells = setup.setting.config.cells();
-            let mut index = 0;
-            let log = run_mission_observed(
-                &mut rover,
-                &setup,
-                &mut planner,
-                &mut |rover: &mut Recorder<MarsLab>, step, belief| {
-                    let now = hal::Clock::now_s(rover);
-                    let _ = rover.log_decision(now, &decision_json(step, index));
-                    for (k, layer) in belief_layers(belief, cells).iter().enumerate() {
-                        let name = format!("location_type_{k}");
-                        let _ = rover.log_belief(now, &name, w, h, cell, layer);
-                    }
-                    index += 1;
-                },
-            );
-            let (back, recording) = rover.finish();
-            lab = back;
-            (log, Some(recording.map_err(|e| e.to_string())))
-        }
-    };
+    Ok(Prepared {
+        lab,
+        setup,
+        start,
+        truth,
+    })
+}
+
+/// The mean belief in the true type over the cells whose type is known.
+pub(super) fn recognition(log: &MissionLog, truth: &[Option<usize>]) -> f64 {
     let scored: Vec<f64> = truth
         .iter()
         .enumerate()
         .filter_map(|(i, t)| t.map(|t| log.belief.probabilities(i)[t]))
         .collect();
-    let recognition = scored.iter().sum::<f64>() / scored.len().max(1) as f64;
+    scored.iter().sum::<f64>() / scored.len().max(1) as f64
+}
+
+/// What a recording holds, or why it failed.
+pub(super) type RecordingOutcome = Option<Result<RecordingStats, String>>;
+
+/// Runs the mission on `rover`, recording it to `record` if given; `publish` receives the
+/// belief layers after every action (a ROS 2 rover publishes them).
+pub(super) fn run_recorded<R: hal::Rover>(
+    mut rover: R,
+    setup: &MissionSetup,
+    planner: &mut MarsPolicy,
+    truth: &[Option<usize>],
+    record: Option<&Path>,
+    arena_m: (f64, f64),
+    publish: &mut dyn FnMut(&mut R, &[Vec<i8>]),
+) -> anyhow::Result<(R, MissionLog, RecordingOutcome)> {
+    let g = setup.setting.config.grid_cells;
+    let rows = setup.setting.config.rows();
+    let cell = setup.config.cell_size_m;
+    let cells = setup.setting.config.cells();
+    let Some(path) = record else {
+        let log = run_mission_observed(&mut rover, setup, planner, &mut |rover, _, belief| {
+            publish(rover, &belief_layers(belief, cells));
+        });
+        return Ok((rover, log, None));
+    };
+    let options = RecorderOptions {
+        arena_m: Some(arena_m),
+        ..RecorderOptions::default()
+    };
+    let mut rover = Recorder::create(path, rover, options)?;
+    let (w, h) = (g as u32, rows as u32);
+    let types: Vec<i8> = truth.iter().map(|t| t.map_or(-1, |t| t as i8)).collect();
+    let now = hal::Clock::now_s(&rover);
+    // A failed write stops the recording, never the mission: finish() reports it.
+    let _ = rover.log_ground_truth(now, w, h, cell, &types);
+    let mut index = 0;
+    let log = run_mission_observed(
+        &mut rover,
+        setup,
+        planner,
+        &mut |rover: &mut Recorder<R>, step, belief| {
+            let now = hal::Clock::now_s(rover);
+            let _ = rover.log_decision(now, &decision_json(step, index));
+            let layers = belief_layers(belief, cells);
+            for (k, layer) in layers.iter().enumerate() {
+                let name = format!("location_type_{k}");
+                let _ = rover.log_belief(now, &name, w, h, cell, layer);
+            }
+            publish(rover.inner_mut(), &layers);
+            index += 1;
+        },
+    );
+    let (back, recording) = rover.finish();
+    Ok((back, log, Some(recording.map_err(|e| e.to_string()))))
+}
+
+/// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
+fn fly(
+    file: &MissionFile,
+    policy: PolicyKind,
+    lab_seed: u64,
+    trial_seed: u64,
+    record: Option<&Path>,
+) -> anyhow::Result<Outcome> {
+    let Prepared {
+        lab,
+        setup,
+        start,
+        truth,
+    } = prepare(file, lab_seed, trial_seed)?;
+    let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(trial_seed, &[22]));
+    let arena = lab.arena_m();
+    let (lab, log, recording) = run_recorded(
+        lab,
+        &setup,
+        &mut planner,
+        &truth,
+        record,
+        arena,
+        &mut |_, _| {},
+    )?;
     Ok(Outcome {
-        recognition,
+        recognition: recognition(&log, &truth),
         collisions: lab.collisions(),
         truth,
         start,

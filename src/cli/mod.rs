@@ -6,6 +6,7 @@ mod experiment;
 mod field;
 mod mission;
 mod perceive;
+mod ros2;
 mod sim;
 
 use clap::{Parser, Subcommand};
@@ -72,6 +73,11 @@ enum Command {
     /// Recorded runs (MCAP): what they hold, their frames and poses, offline evaluation.
     #[command(subcommand)]
     Dataset(dataset::DatasetCommand),
+    /// The mission executive against a rover over ROS 2 (the physical rover, or `sim-bridge`).
+    Rover(ros2::RoverArgs),
+    /// The simulated Mars Lab served over ROS 2, for hardware-in-the-loop runs of `rover`.
+    #[command(name = "sim-bridge")]
+    SimBridge(ros2::BridgeArgs),
     /// Arm-camera perception on image files: rocks and their features, UV level, evaluation.
     Perceive(perceive::PerceiveArgs),
 }
@@ -85,5 +91,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Mission(args) => mission::mission(&args),
         Command::Perceive(args) => perceive::run(args),
         Command::Dataset(cmd) => dataset::run(cmd),
+        Command::Rover(args) => ros2::rover(&args),
+        Command::SimBridge(args) => ros2::sim_bridge(&args),
     }
 }

@@ -1,0 +1,164 @@
+//! What the ROS 2 backend is told: the domain, the node, topic names, QoS, timeouts, the camera.
+
+use serde::{Deserialize, Serialize};
+
+use crate::frame::CameraModel;
+
+/// Which message carries the rover's pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseType {
+    /// `geometry_msgs/msg/PoseStamped`.
+    PoseStamped,
+    /// `nav_msgs/msg/Odometry` (its pose part).
+    Odometry,
+}
+
+/// Topic names (absolute or relative to the node's namespace).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Ros2Topics {
+    /// Arm camera frames (`sensor_msgs/msg/Image`).
+    pub image: String,
+    /// Localisation.
+    pub pose: String,
+    /// The pose topic's type.
+    pub pose_type: PoseType,
+    /// Drive commands (`geometry_msgs/msg/Twist`, body frame).
+    pub cmd_vel: String,
+    /// The UV lamp (`std_msgs/msg/Bool`).
+    pub uv_lamp: String,
+    /// Prefix of the belief maps (`nav_msgs/msg/OccupancyGrid`, one per location type).
+    pub belief_prefix: String,
+}
+
+impl Default for Ros2Topics {
+    fn default() -> Self {
+        Self {
+            image: "/arm_camera/image_raw".to_string(),
+            pose: "/localization/pose".to_string(),
+            pose_type: PoseType::PoseStamped,
+            cmd_vel: "/cmd_vel".to_string(),
+            uv_lamp: "/uv_lamp".to_string(),
+            belief_prefix: "/belief/".to_string(),
+        }
+    }
+}
+
+/// The arm camera's geometry (ROS 2 images do not carry it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Ros2Camera {
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Ground sampling distance, metres per pixel.
+    pub ground_sampling_m: f64,
+    /// Footprint centre ahead of the rover, metres (body frame x).
+    pub centre_x_m: f64,
+    /// Footprint centre to the left, metres (body frame y).
+    pub centre_y_m: f64,
+}
+
+impl Default for Ros2Camera {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            ground_sampling_m: 0.0005,
+            centre_x_m: 0.5,
+            centre_y_m: 0.0,
+        }
+    }
+}
+
+impl From<Ros2Camera> for CameraModel {
+    fn from(c: Ros2Camera) -> Self {
+        CameraModel {
+            width: c.width,
+            height: c.height,
+            ground_sampling_m: c.ground_sampling_m,
+            centre_x_m: c.centre_x_m,
+            centre_y_m: c.centre_y_m,
+        }
+    }
+}
+
+/// The ROS 2 backend's configuration (`[ros2]` of a rover file).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Ros2Config {
+    /// The DDS domain (`ROS_DOMAIN_ID`), 0 to 232.
+    pub domain_id: u16,
+    /// The node's namespace (starts with `/`).
+    pub namespace: String,
+    /// The node's name.
+    pub node_name: String,
+    /// Topic names.
+    pub topics: Ros2Topics,
+    /// Reliable delivery (else best effort) for commands and the lamp.
+    pub reliable_commands: bool,
+    /// Queue depth of every topic.
+    pub history_depth: usize,
+    /// A capture that sees no new frame within this is `HalError::Timeout`, seconds.
+    pub image_timeout_s: f64,
+    /// A pose older than this is lost localisation (`HalError::Timeout`), seconds.
+    pub pose_timeout_s: f64,
+    /// Images larger than this are refused, bytes.
+    pub max_image_bytes: usize,
+    /// With no drive command for this long while moving, the watchdog stops the drive, seconds.
+    pub watchdog_s: f64,
+    /// The arm camera.
+    pub camera: Ros2Camera,
+}
+
+impl Default for Ros2Config {
+    fn default() -> Self {
+        Self {
+            domain_id: 0,
+            namespace: "/".to_string(),
+            node_name: "continuum".to_string(),
+            topics: Ros2Topics::default(),
+            reliable_commands: true,
+            history_depth: 4,
+            image_timeout_s: 3.0,
+            pose_timeout_s: 1.0,
+            max_image_bytes: 16 << 20,
+            watchdog_s: 0.5,
+            camera: Ros2Camera::default(),
+        }
+    }
+}
+
+impl Ros2Config {
+    /// Checks the values; the error names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.domain_id > 232 {
+            return Err(format!("ros2.domain_id: {} is above 232", self.domain_id));
+        }
+        if !self.namespace.starts_with('/') {
+            return Err(format!(
+                "ros2.namespace: `{}` must start with /",
+                self.namespace
+            ));
+        }
+        for (key, v) in [
+            ("ros2.image_timeout_s", self.image_timeout_s),
+            ("ros2.pose_timeout_s", self.pose_timeout_s),
+            ("ros2.watchdog_s", self.watchdog_s),
+            (
+                "ros2.camera.ground_sampling_m",
+                self.camera.ground_sampling_m,
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{key}: {v} is not a positive number"));
+            }
+        }
+        if self.history_depth == 0 {
+            return Err("ros2.history_depth: must be at least 1".to_string());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,138 @@
+//! [`Ros2Device`]: the rover's side of the interface, for serving a rover (the simulated one)
+//! over ROS 2: it takes drive commands and lamp switches and publishes frames and poses on the
+//! same topics and types [`super::Ros2Rover`] uses.
+
+use ros2_client::{Publisher, Subscription};
+
+use crate::error::HalError;
+use crate::frame::Frame;
+use crate::geometry::{Pose2, Twist2};
+
+use super::config::{PoseType, Ros2Config};
+use super::link::{drain, types, Link};
+use super::msgs::{
+    frame_to_image, msg_to_twist, pose2_to_pose, Bool, Header, Image, Odometry, PoseStamped,
+    PoseWithCovariance, Time, Twist,
+};
+
+enum PosePub {
+    Stamped(Publisher<PoseStamped>),
+    Odometry(Publisher<Odometry>),
+}
+
+/// Commands received since the last poll.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DeviceCommands {
+    /// The latest valid drive command, if any arrived.
+    pub twist: Option<Twist2>,
+    /// The latest lamp state, if any arrived.
+    pub uv_on: Option<bool>,
+    /// Commands refused (non-finite twists).
+    pub rejected: usize,
+}
+
+/// The device side of the ROS 2 interface (see the module docs).
+pub struct Ros2Device {
+    config: Ros2Config,
+    _link: Link,
+    cmd_vel: Subscription<Twist>,
+    uv: Subscription<Bool>,
+    image: Publisher<Image>,
+    pose: PosePub,
+}
+
+fn lost(what: &str, e: impl std::fmt::Debug) -> HalError {
+    HalError::Disconnected {
+        what: what.to_string(),
+        detail: format!("{e:?}"),
+    }
+}
+
+impl Ros2Device {
+    /// Joins the domain as `node_name` and creates the topics.
+    pub fn serve(config: Ros2Config, node_name: &str) -> Result<Self, HalError> {
+        let mut link = Link::open(&config, node_name)?;
+        let t = config.topics.clone();
+        let cmd_vel = link.subscription(&t.cmd_vel, types::TWIST, true)?;
+        let uv = link.subscription(&t.uv_lamp, types::BOOL, true)?;
+        let image = link.publisher(&t.image, types::IMAGE, false)?;
+        let pose = match t.pose_type {
+            PoseType::PoseStamped => {
+                PosePub::Stamped(link.publisher(&t.pose, types::POSE_STAMPED, false)?)
+            }
+            PoseType::Odometry => {
+                PosePub::Odometry(link.publisher(&t.pose, types::ODOMETRY, false)?)
+            }
+        };
+        Ok(Self {
+            config,
+            _link: link,
+            cmd_vel,
+            uv,
+            image,
+            pose,
+        })
+    }
+
+    /// Takes the commands that arrived since the last call.
+    pub fn poll(&mut self) -> DeviceCommands {
+        let mut out = DeviceCommands::default();
+        for m in drain(&self.cmd_vel, &self.config.topics.cmd_vel) {
+            match msg_to_twist(&m) {
+                Ok(t) => out.twist = Some(t),
+                Err(e) => {
+                    out.rejected += 1;
+                    tracing::error!("{}: rejected: {e}", self.config.topics.cmd_vel);
+                }
+            }
+        }
+        if let Some(last) = drain(&self.uv, &self.config.topics.uv_lamp).last() {
+            out.uv_on = Some(last.data);
+        }
+        out
+    }
+
+    /// Publishes the rover's pose in the `map` frame.
+    pub fn publish_pose(&mut self, pose: Pose2, stamp_s: f64) -> Result<(), HalError> {
+        let header = Header {
+            stamp: Time::from_seconds(stamp_s),
+            frame_id: "map".into(),
+        };
+        let p = pose2_to_pose(pose);
+        let what = &self.config.topics.pose;
+        match &self.pose {
+            PosePub::Stamped(publisher) => publisher
+                .publish(PoseStamped { header, pose: p })
+                .map_err(|e| lost(what, e)),
+            PosePub::Odometry(publisher) => publisher
+                .publish(Odometry {
+                    header,
+                    child_frame_id: "base_link".into(),
+                    pose: PoseWithCovariance {
+                        pose: p,
+                        ..PoseWithCovariance::default()
+                    },
+                    ..Odometry::default()
+                })
+                .map_err(|e| lost(what, e)),
+        }
+    }
+
+    /// Publishes one camera frame.
+    pub fn publish_image(&mut self, frame: &Frame, stamp_s: f64) -> Result<(), HalError> {
+        self.image
+            .publish(frame_to_image(
+                frame,
+                Time::from_seconds(stamp_s),
+                "arm_camera",
+            ))
+            .map_err(|e| lost(&self.config.topics.image, e))
+    }
+
+    /// Publishes a raw image message as it is (for tests of the receiving side's checks).
+    pub fn publish_raw_image(&mut self, image: Image) -> Result<(), HalError> {
+        self.image
+            .publish(image)
+            .map_err(|e| lost(&self.config.topics.image, e))
+    }
+}

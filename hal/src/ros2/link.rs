@@ -1,0 +1,164 @@
+//! The DDS participant and node both sides of the interface share, and typed topics on it.
+
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{
+    Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher,
+    QosProfile, Subscription,
+};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use crate::error::HalError;
+
+use super::config::Ros2Config;
+
+fn disconnected(what: &str, detail: impl std::fmt::Display) -> HalError {
+    HalError::Disconnected {
+        what: what.to_string(),
+        detail: detail.to_string(),
+    }
+}
+
+/// One ROS 2 node on one domain.
+pub(crate) struct Link {
+    // Kept so that the participant lives as long as the node.
+    _context: Context,
+    node: Node,
+    depth: usize,
+    reliable: bool,
+}
+
+/// `"/a/b"` as (namespace, base name) for `Name::new`.
+fn split(topic: &str) -> (String, String) {
+    let t = topic.trim_end_matches('/');
+    match t.rfind('/') {
+        Some(0) | None => ("/".to_string(), t.trim_start_matches('/').to_string()),
+        Some(i) => (t[..i].to_string(), t[i + 1..].to_string()),
+    }
+}
+
+impl Link {
+    /// Joins the configured domain as the named node.
+    pub(crate) fn open(config: &Ros2Config, node_name: &str) -> Result<Self, HalError> {
+        config
+            .validate()
+            .map_err(|e| disconnected("ros2 configuration", e))?;
+        let context = Context::with_options(ContextOptions::new().domain_id(config.domain_id))
+            .map_err(|e| disconnected("ros2 context", format!("{e:?}")))?;
+        let name = NodeName::new(&config.namespace, node_name)
+            .map_err(|e| disconnected("ros2 node name", format!("{e:?}")))?;
+        let node = context
+            .new_node(name, NodeOptions::new().enable_rosout(false))
+            .map_err(|e| disconnected("ros2 node", format!("{e:?}")))?;
+        Ok(Self {
+            _context: context,
+            node,
+            depth: config.history_depth,
+            reliable: config.reliable_commands,
+        })
+    }
+
+    fn qos(&self, reliable: bool) -> QosProfile {
+        let q = QosProfile::publisher_default()
+            .durability(Durability::Volatile)
+            .history(History::KeepLast { depth: self.depth });
+        if reliable {
+            q.reliability_reliable(WhenFull::DEFAULT)
+        } else {
+            q.reliability_best_effort()
+        }
+    }
+
+    fn topic(
+        &self,
+        topic: &str,
+        (package, type_name): (&str, &str),
+        reliable: bool,
+    ) -> Result<ros2_client::dds::rustdds::Topic, HalError> {
+        let (ns, base) = split(topic);
+        let name = Name::new(&ns, &base)
+            .map_err(|e| disconnected(topic, format!("not a topic name: {e:?}")))?;
+        self.node
+            .create_topic(
+                &name,
+                MessageTypeName::new(package, type_name),
+                &self.qos(reliable),
+            )
+            .map_err(|e| disconnected(topic, format!("{e:?}")))
+    }
+
+    /// A publisher; `command` topics use the configured reliability, sensor streams best effort.
+    pub(crate) fn publisher<M: Serialize>(
+        &mut self,
+        topic: &str,
+        ty: (&str, &str),
+        command: bool,
+    ) -> Result<Publisher<M>, HalError> {
+        let reliable = command && self.reliable;
+        let t = self.topic(topic, ty, reliable)?;
+        let qos = self.qos(reliable);
+        self.node
+            .create_publisher(&t, Some(qos))
+            .map_err(|e| disconnected(topic, format!("{e:?}")))
+    }
+
+    /// A subscription (see [`Link::publisher`] for the reliability).
+    pub(crate) fn subscription<M: DeserializeOwned + 'static>(
+        &mut self,
+        topic: &str,
+        ty: (&str, &str),
+        command: bool,
+    ) -> Result<Subscription<M>, HalError> {
+        let reliable = command && self.reliable;
+        let t = self.topic(topic, ty, reliable)?;
+        let qos = self.qos(reliable);
+        self.node
+            .create_subscription(&t, Some(qos))
+            .map_err(|e| disconnected(topic, format!("{e:?}")))
+    }
+}
+
+/// ROS 2 type names.
+pub(crate) mod types {
+    pub(crate) const IMAGE: (&str, &str) = ("sensor_msgs", "Image");
+    pub(crate) const POSE_STAMPED: (&str, &str) = ("geometry_msgs", "PoseStamped");
+    pub(crate) const ODOMETRY: (&str, &str) = ("nav_msgs", "Odometry");
+    pub(crate) const TWIST: (&str, &str) = ("geometry_msgs", "Twist");
+    pub(crate) const BOOL: (&str, &str) = ("std_msgs", "Bool");
+    pub(crate) const OCCUPANCY_GRID: (&str, &str) = ("nav_msgs", "OccupancyGrid");
+}
+
+/// Takes every queued message, logging (and dropping) the ones that fail to deserialise.
+pub(crate) fn drain<M: DeserializeOwned + 'static>(sub: &Subscription<M>, what: &str) -> Vec<M> {
+    let mut out = Vec::new();
+    loop {
+        match sub.take() {
+            Ok(Some((m, _))) => out.push(m),
+            Ok(None) => break,
+            Err(e) => {
+                tracing::error!("{what}: a message that does not deserialise was dropped: {e:?}");
+                break;
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split;
+
+    #[test]
+    fn topic_names_split_into_namespace_and_base() {
+        assert_eq!(split("/cmd_vel"), ("/".into(), "cmd_vel".into()));
+        assert_eq!(
+            split("/arm_camera/image_raw"),
+            ("/arm_camera".into(), "image_raw".into())
+        );
+        assert_eq!(
+            split("/belief/location_type_0"),
+            ("/belief".into(), "location_type_0".into())
+        );
+        assert_eq!(split("uv_lamp"), ("/".into(), "uv_lamp".into()));
+    }
+}

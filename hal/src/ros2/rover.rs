@@ -1,0 +1,312 @@
+//! [`Ros2Rover`]: the `hal` traits on ROS 2 topics, for the physical rover (or `simrover`
+//! served over ROS 2). Sensor data arrive on subscriptions and are validated before they reach
+//! the executive; commands are published. A watchdog thread stops the drive when commands stop
+//! coming while the rover moves (the executive stopped or erred), and every lost localisation
+//! and the rover's drop stop it too.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use ros2_client::{Publisher, Subscription};
+
+use crate::error::HalError;
+use crate::frame::{CameraModel, Frame};
+use crate::geometry::{Pose2, Twist2};
+use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
+
+use super::config::{PoseType, Ros2Config};
+use super::link::{drain, types, Link};
+use super::msgs::{
+    image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry, PoseStamped,
+    Twist,
+};
+
+enum PoseSub {
+    Stamped(Subscription<PoseStamped>),
+    Odometry(Subscription<Odometry>),
+}
+
+/// What the watchdog watches.
+struct DriveState {
+    last_command: Instant,
+    moving: bool,
+}
+
+/// The rover over ROS 2 (see the module docs).
+pub struct Ros2Rover {
+    config: Ros2Config,
+    link: Link,
+    image: Subscription<Image>,
+    pose_sub: PoseSub,
+    cmd_vel: Arc<Publisher<Twist>>,
+    uv: Publisher<Bool>,
+    beliefs: Vec<(String, Publisher<OccupancyGrid>)>,
+    latest_pose: Option<(Pose2, Instant)>,
+    start: Instant,
+    drive: Arc<Mutex<DriveState>>,
+    stop_watchdog: Arc<AtomicBool>,
+    watchdog: Option<JoinHandle<()>>,
+    /// Messages refused since the start (malformed images or poses).
+    rejected: usize,
+}
+
+impl Ros2Rover {
+    /// Joins the domain and creates the node, its subscriptions and publishers.
+    pub fn connect(config: Ros2Config) -> Result<Self, HalError> {
+        let mut link = Link::open(&config, &config.node_name)?;
+        let t = config.topics.clone();
+        let image = link.subscription(&t.image, types::IMAGE, false)?;
+        let pose_sub = match t.pose_type {
+            PoseType::PoseStamped => {
+                PoseSub::Stamped(link.subscription(&t.pose, types::POSE_STAMPED, false)?)
+            }
+            PoseType::Odometry => {
+                PoseSub::Odometry(link.subscription(&t.pose, types::ODOMETRY, false)?)
+            }
+        };
+        let cmd_vel = Arc::new(link.publisher(&t.cmd_vel, types::TWIST, true)?);
+        let uv = link.publisher(&t.uv_lamp, types::BOOL, true)?;
+        let drive = Arc::new(Mutex::new(DriveState {
+            last_command: Instant::now(),
+            moving: false,
+        }));
+        let stop_watchdog = Arc::new(AtomicBool::new(false));
+        let watchdog = {
+            let (drive, stop, cmd) = (drive.clone(), stop_watchdog.clone(), cmd_vel.clone());
+            let period = Duration::from_secs_f64(config.watchdog_s);
+            std::thread::Builder::new()
+                .name("continuum-drive-watchdog".into())
+                .spawn(move || {
+                    while !stop.load(Ordering::Relaxed) {
+                        std::thread::sleep(period / 4);
+                        let Ok(mut d) = drive.lock() else { return };
+                        if d.moving && d.last_command.elapsed() > period {
+                            tracing::warn!(
+                                "watchdog: no drive command for {:.2} s; stopping the drive",
+                                d.last_command.elapsed().as_secs_f64()
+                            );
+                            let _ = cmd.publish(Twist::default());
+                            d.moving = false;
+                        }
+                    }
+                })
+                .map_err(|e| HalError::Fault {
+                    what: "drive watchdog".into(),
+                    detail: e.to_string(),
+                })?
+        };
+        Ok(Self {
+            config,
+            link,
+            image,
+            pose_sub,
+            cmd_vel,
+            uv,
+            beliefs: Vec::new(),
+            latest_pose: None,
+            start: Instant::now(),
+            drive,
+            stop_watchdog,
+            watchdog: Some(watchdog),
+            rejected: 0,
+        })
+    }
+
+    /// Waits until a pose and a frame have arrived (discovery over DDS takes a few seconds), up
+    /// to `timeout_s`.
+    pub fn wait_until_ready(&mut self, timeout_s: f64) -> Result<(), HalError> {
+        let deadline = Instant::now() + Duration::from_secs_f64(timeout_s.max(0.0));
+        let what = self.config.topics.image.clone();
+        let mut seen_image = false;
+        loop {
+            self.refresh_pose();
+            seen_image |= !drain(&self.image, &what).is_empty();
+            if seen_image && self.latest_pose.is_some() {
+                return Ok(());
+            }
+            if Instant::now() >= deadline {
+                let missing = if self.latest_pose.is_none() {
+                    self.config.topics.pose.clone()
+                } else {
+                    what
+                };
+                return Err(HalError::Timeout {
+                    what: missing,
+                    after_s: timeout_s,
+                });
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// Messages refused so far (malformed images, non-finite poses).
+    pub fn rejected(&self) -> usize {
+        self.rejected
+    }
+
+    /// Publishes one belief map (`nav_msgs/msg/OccupancyGrid`) on `<belief_prefix><name>`.
+    pub fn publish_belief(&mut self, name: &str, grid: OccupancyGrid) -> Result<(), HalError> {
+        let index = match self.beliefs.iter().position(|(n, _)| n == name) {
+            Some(i) => i,
+            None => {
+                let topic = format!("{}{name}", self.config.topics.belief_prefix);
+                let p = self.link.publisher(&topic, types::OCCUPANCY_GRID, false)?;
+                self.beliefs.push((name.to_string(), p));
+                self.beliefs.len() - 1
+            }
+        };
+        self.beliefs[index]
+            .1
+            .publish(grid)
+            .map_err(|e| HalError::Disconnected {
+                what: format!("belief map {name}"),
+                detail: format!("{e:?}"),
+            })
+    }
+
+    fn publish_twist(&mut self, twist: Twist2) -> Result<(), HalError> {
+        let moving = twist.vx_mps != 0.0 || twist.vy_mps != 0.0 || twist.wz_radps != 0.0;
+        if let Ok(mut d) = self.drive.lock() {
+            d.last_command = Instant::now();
+            d.moving = moving;
+        }
+        self.cmd_vel
+            .publish(twist_to_msg(twist))
+            .map_err(|e| HalError::Disconnected {
+                what: self.config.topics.cmd_vel.clone(),
+                detail: format!("{e:?}"),
+            })
+    }
+
+    fn refresh_pose(&mut self) {
+        let what = self.config.topics.pose.clone();
+        let poses: Vec<_> = match &self.pose_sub {
+            PoseSub::Stamped(s) => drain(s, &what).into_iter().map(|m| m.pose).collect(),
+            PoseSub::Odometry(s) => drain(s, &what).into_iter().map(|m| m.pose.pose).collect(),
+        };
+        for p in poses {
+            match pose_to_pose2(&p) {
+                Ok(pose) => self.latest_pose = Some((pose, Instant::now())),
+                Err(e) => {
+                    self.rejected += 1;
+                    tracing::error!("{what}: rejected: {e}");
+                }
+            }
+        }
+    }
+}
+
+impl ArmCamera for Ros2Rover {
+    fn capture(&mut self) -> Result<Frame, HalError> {
+        // Frames already queued were taken before this request (before the lamp switched or the
+        // rover stopped): the capture is the first frame that arrives after it.
+        let what = self.config.topics.image.clone();
+        let _stale = drain(&self.image, &what);
+        let deadline = Instant::now() + Duration::from_secs_f64(self.config.image_timeout_s);
+        while Instant::now() < deadline {
+            for img in drain(&self.image, &what) {
+                match image_to_frame(&img, self.now_s(), self.config.max_image_bytes) {
+                    Ok(frame) => return Ok(frame),
+                    Err(e) => {
+                        self.rejected += 1;
+                        tracing::error!("{what}: rejected: {e}");
+                    }
+                }
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Err(HalError::Timeout {
+            what,
+            after_s: self.config.image_timeout_s,
+        })
+    }
+
+    fn model(&self) -> CameraModel {
+        self.config.camera.into()
+    }
+}
+
+impl UvLamp for Ros2Rover {
+    fn set_uv(&mut self, on: bool) -> Result<(), HalError> {
+        self.uv
+            .publish(Bool { data: on })
+            .map_err(|e| HalError::Disconnected {
+                what: self.config.topics.uv_lamp.clone(),
+                detail: format!("{e:?}"),
+            })
+    }
+}
+
+impl OmniDrive for Ros2Rover {
+    fn command(&mut self, twist: Twist2) -> Result<(), HalError> {
+        if ![twist.vx_mps, twist.vy_mps, twist.wz_radps]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            let _ = self.publish_twist(Twist2::default());
+            return Err(HalError::InvalidCommand {
+                what: "drive".into(),
+                detail: format!("non-finite twist {twist:?}"),
+            });
+        }
+        self.publish_twist(twist)
+    }
+
+    fn stop(&mut self) -> Result<(), HalError> {
+        self.publish_twist(Twist2::default())
+    }
+}
+
+impl Localization for Ros2Rover {
+    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+        self.refresh_pose();
+        let deadline = Instant::now() + Duration::from_secs_f64(self.config.pose_timeout_s);
+        loop {
+            if let Some((pose, at)) = self.latest_pose {
+                if at.elapsed().as_secs_f64() <= self.config.pose_timeout_s {
+                    let stamp = self.now_s() - at.elapsed().as_secs_f64();
+                    return Ok((pose, stamp));
+                }
+            }
+            if Instant::now() >= deadline {
+                // Lost localisation: the drive must not go on blind.
+                let _ = self.publish_twist(Twist2::default());
+                return Err(HalError::Timeout {
+                    what: self.config.topics.pose.clone(),
+                    after_s: self.config.pose_timeout_s,
+                });
+            }
+            std::thread::sleep(Duration::from_millis(2));
+            self.refresh_pose();
+        }
+    }
+}
+
+impl Clock for Ros2Rover {
+    fn now_s(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+
+    fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
+        if !(dt_s.is_finite() && dt_s >= 0.0) {
+            return Err(HalError::InvalidCommand {
+                what: "clock".into(),
+                detail: format!("cannot wait {dt_s} s"),
+            });
+        }
+        std::thread::sleep(Duration::from_secs_f64(dt_s));
+        Ok(())
+    }
+}
+
+impl Drop for Ros2Rover {
+    fn drop(&mut self) {
+        let _ = self.cmd_vel.publish(Twist::default());
+        self.stop_watchdog.store(true, Ordering::Relaxed);
+        if let Some(w) = self.watchdog.take() {
+            let _ = w.join();
+        }
+    }
+}

@@ -1,0 +1,134 @@
+//! The ROS 2 backend against its device side in one process, over DDS on an isolated domain:
+//! frames and poses arrive checked, malformed messages never reach the caller, the watchdog
+//! stops a drive whose commands stop.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::time::{Duration, Instant};
+
+use hal::ros2::msgs::Image;
+use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
+use hal::{ArmCamera, Frame, HalError, Localization, OmniDrive, PixelEncoding, Pose2, Twist2};
+
+/// A domain of its own per test, so that tests running at once do not hear each other.
+fn config(offset: u16) -> Ros2Config {
+    Ros2Config {
+        domain_id: 120 + (std::process::id() % 40) as u16 + offset * 40,
+        image_timeout_s: 5.0,
+        pose_timeout_s: 0.5,
+        watchdog_s: 0.3,
+        ..Ros2Config::default()
+    }
+}
+
+fn frame(value: u8) -> Frame {
+    Frame::new(0.0, 64, 48, PixelEncoding::Rgb8, vec![value; 64 * 48 * 3]).unwrap()
+}
+
+/// Publishes `f` until the rover has seen it (discovery takes a moment).
+fn connect(device: &mut Ros2Device, rover: &mut Ros2Rover) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while Instant::now() < deadline {
+        device.publish_pose(Pose2::new(1.0, 2.0, 0.5), 0.0).unwrap();
+        device.publish_image(&frame(1), 0.0).unwrap();
+        if rover.wait_until_ready(0.1).is_ok() {
+            return;
+        }
+    }
+    panic!("the rover and the device did not discover each other in 30 s");
+}
+
+#[test]
+fn frames_and_poses_arrive_checked_and_malformed_ones_are_refused() {
+    let cfg = config(0);
+    let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
+    let mut rover = Ros2Rover::connect(cfg).unwrap();
+    connect(&mut device, &mut rover);
+    let (pose, _) = rover.pose().unwrap();
+    assert!((pose.x_m - 1.0).abs() < 1e-12 && (pose.y_m - 2.0).abs() < 1e-12);
+    assert!((pose.theta_rad - 0.5).abs() < 1e-12);
+
+    // While the rover waits for a frame: two malformed images, then a good one.
+    let publisher = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(300));
+        let good = hal::ros2::msgs::frame_to_image(&frame(7), Default::default(), "arm_camera");
+        let short = Image {
+            data: vec![0; 100],
+            ..good.clone()
+        };
+        let odd = Image {
+            encoding: "yuv422".into(),
+            ..good.clone()
+        };
+        for img in [short, odd, good] {
+            device.publish_raw_image(img).unwrap();
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        device
+    });
+    let got = rover.capture().unwrap();
+    assert_eq!(got.data[0], 7, "a malformed frame reached the caller");
+    assert_eq!((got.width, got.height), (64, 48));
+    assert_eq!(rover.rejected(), 2);
+
+    // A non-finite pose is refused: localisation is then lost, an error.
+    let mut device = publisher.join().unwrap();
+    std::thread::sleep(Duration::from_millis(600));
+    device
+        .publish_pose(Pose2::new(f64::NAN, 0.0, 0.0), 1.0)
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    match rover.pose() {
+        Err(HalError::Timeout { .. }) => {}
+        other => panic!("expected lost localisation, got {other:?}"),
+    }
+    assert_eq!(rover.rejected(), 3);
+}
+
+#[test]
+fn the_watchdog_stops_a_drive_whose_commands_stop() {
+    let cfg = config(1);
+    let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
+    let mut rover = Ros2Rover::connect(cfg).unwrap();
+    connect(&mut device, &mut rover);
+    let go = Twist2 {
+        vx_mps: 0.1,
+        vy_mps: 0.0,
+        wz_radps: 0.2,
+    };
+    // Commands arrive while they are sent...
+    let mut seen = None;
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while seen.is_none() && Instant::now() < deadline {
+        rover.command(go).unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+        seen = device.poll().twist;
+    }
+    assert_eq!(seen, Some(go));
+    // ... and when they stop (the executive hangs), the watchdog commands zero.
+    let stopped_at = Instant::now();
+    let mut last = None;
+    while stopped_at.elapsed() < Duration::from_secs(3) {
+        if let Some(t) = device.poll().twist {
+            last = Some((t, stopped_at.elapsed()));
+            if t == Twist2::default() {
+                break;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let (t, after) = last.expect("no command after the executive went quiet");
+    assert_eq!(t, Twist2::default());
+    assert!(
+        after >= Duration::from_millis(250),
+        "stopped after {after:?}"
+    );
+    // A non-finite command is refused and stops the drive.
+    assert!(matches!(
+        rover.command(Twist2 {
+            vx_mps: f64::INFINITY,
+            ..go
+        }),
+        Err(HalError::InvalidCommand { .. })
+    ));
+}

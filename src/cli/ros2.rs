@@ -1,0 +1,313 @@
+//! `continuum rover --config rover.toml` (the mission executive against a rover over ROS 2) and
+//! `continuum sim-bridge` (the simulated Mars Lab served over the same ROS 2 interface).
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Context as _};
+use autonomy::mars::{MarsPolicy, Sensor};
+use autonomy::mission::MissionConfig;
+use autonomy::plan::derive_seed;
+use clap::Args;
+use hal::ros2::msgs::{Header, MapMetaData, OccupancyGrid, Pose, Time};
+use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
+use hal::{ArmCamera as _, Clock as _, Localization as _, OmniDrive as _, UvLamp as _};
+use serde::{Deserialize, Serialize};
+use simrover::SimConfig;
+
+use super::mission::{parse_policy, prepare, recognition, run_recorded, MissionFile, Prepared};
+use super::{Failure, InputError as _, RuntimeError as _};
+
+/// A rover file: the ROS 2 interface, the mission, and the lab model that gives the a-priori
+/// map (and, for a simulated rover, the ground truth).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RoverFile {
+    /// Domain, topics, QoS, timeouts, the camera.
+    pub ros2: Ros2Config,
+    /// Budget, costs, planner, drive and perception.
+    pub mission: MissionConfig,
+    /// The lab model.
+    pub sim: SimConfig,
+}
+
+fn load(path: Option<&Path>) -> anyhow::Result<RoverFile> {
+    let Some(path) = path else {
+        return Ok(RoverFile::default());
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading configuration {}", path.display()))?;
+    let file: RoverFile =
+        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    file.ros2
+        .validate()
+        .map_err(|e| anyhow!("configuration {}: {e}", path.display()))?;
+    Ok(file)
+}
+
+#[derive(Debug, Args)]
+pub struct RoverArgs {
+    /// A TOML rover file with `[ros2]`, `[mission]` and `[sim]` tables (defaults are embedded).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// The planner: mcts, greedy, random or fixed.
+    #[arg(long, default_value = "mcts")]
+    policy: String,
+    /// Seed of the lab model and the planner (as `continuum mission --seed`).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The ROS domain id (overrides `ros2.domain_id`).
+    #[arg(long)]
+    domain_id: Option<u16>,
+    /// How long to wait for the first pose and frame, seconds.
+    #[arg(long, default_value_t = 30.0)]
+    connect_timeout: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/rover")]
+    out: PathBuf,
+    /// Do not record the run to `OUT/mission.mcap`.
+    #[arg(long)]
+    no_record: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct BridgeArgs {
+    /// Seed of the lab and the start pose (as `continuum mission --seed`).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// A TOML rover file (its `[ros2]` and `[sim]` tables are used).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// The ROS domain id (overrides `ros2.domain_id`).
+    #[arg(long)]
+    domain_id: Option<u16>,
+    /// Camera frames published per second.
+    #[arg(long, default_value_t = 5.0)]
+    camera_hz: f64,
+    /// Poses published per second.
+    #[arg(long, default_value_t = 50.0)]
+    pose_hz: f64,
+    /// Stop after this many seconds (default: run until killed).
+    #[arg(long)]
+    duration: Option<f64>,
+}
+
+/// `continuum rover`.
+pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
+    let policy = parse_policy(&args.policy).input()?;
+    let mut file = load(args.config.as_deref()).input()?;
+    if let Some(d) = args.domain_id {
+        file.ros2.domain_id = d;
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    let mission_file = MissionFile {
+        mission: file.mission.clone(),
+        sim: file.sim.clone(),
+    };
+    let Prepared {
+        lab, setup, truth, ..
+    } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let arena = lab.arena_m();
+    drop(lab);
+    let mut rover = Ros2Rover::connect(file.ros2.clone()).runtime()?;
+    rover
+        .wait_until_ready(args.connect_timeout)
+        .context("waiting for the rover's first pose and frame")
+        .runtime()?;
+    let wall = Instant::now();
+    let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(args.seed, &[22]));
+    let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
+    let (g, rows, cell) = (
+        setup.setting.config.grid_cells as u32,
+        setup.setting.config.rows() as u32,
+        setup.config.cell_size_m,
+    );
+    let mut publish = |rover: &mut Ros2Rover, layers: &[Vec<i8>]| {
+        let stamp = Time::from_seconds(rover.now_s());
+        for (k, layer) in layers.iter().enumerate() {
+            let grid = OccupancyGrid {
+                header: Header {
+                    stamp,
+                    frame_id: "map".into(),
+                },
+                info: MapMetaData {
+                    map_load_time: stamp,
+                    resolution: cell as f32,
+                    width: g,
+                    height: rows,
+                    origin: Pose::default(),
+                },
+                data: layer.clone(),
+            };
+            if let Err(e) = rover.publish_belief(&format!("location_type_{k}"), grid) {
+                tracing::warn!("belief map not published: {e}");
+            }
+        }
+    };
+    let (rover, log, recording) = run_recorded(
+        rover,
+        &setup,
+        &mut planner,
+        &truth,
+        record.as_deref(),
+        arena,
+        &mut publish,
+    )
+    .runtime()?;
+    let wall_s = wall.elapsed().as_secs_f64();
+    let cameras = log
+        .steps
+        .iter()
+        .filter(|s| s.action.sensor == Sensor::Camera)
+        .count();
+    let doc = serde_json::json!({
+        "policy": policy.name(),
+        "seed": args.seed,
+        "domain_id": file.ros2.domain_id,
+        "budget": setup.config.budget,
+        "spent": log.spent,
+        "end": format!("{:?}", log.end),
+        "actions": log.steps.len(),
+        "camera_actions": cameras,
+        "uv_actions": log.steps.len() - cameras,
+        "rocks_registered": log.rocks_known,
+        "info_gain_nats": log.info_gain(),
+        "recognition": recognition(&log, &truth),
+        "rejected_messages": rover.rejected(),
+        "wall_s": wall_s,
+        "recording": recording.as_ref().map(|r| match r {
+            Ok(s) => serde_json::json!({"messages": s.messages}),
+            Err(e) => serde_json::json!({"error": e}),
+        }),
+        "steps": log.steps.iter().map(|s| serde_json::json!({
+            "motion": s.action.motion.name(),
+            "sensor": match s.action.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
+            "pose": [s.observed_from.x_m, s.observed_from.y_m, s.observed_from.theta_rad],
+            "rocks": s.rocks,
+            "uv_level": s.uv_level,
+            "note": s.note,
+        })).collect::<Vec<_>>(),
+    });
+    drop(rover);
+    let path = args.out.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).runtime()?)
+        .with_context(|| format!("writing {}", path.display()))
+        .runtime()?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "rover mission over ROS 2 (domain {}): {} planner, {} actions ({cameras} camera), {} of {} spent, {:.2} nats, recognition {:.4}, {:.1} s",
+        file.ros2.domain_id,
+        policy.name(),
+        log.steps.len(),
+        log.spent,
+        setup.config.budget,
+        log.info_gain(),
+        recognition(&log, &truth),
+        wall_s
+    )
+    .runtime()?;
+    writeln!(
+        out,
+        "ended: {:?}; results in {}",
+        log.end,
+        args.out.display()
+    )
+    .runtime()?;
+    if let Some(Err(e)) = recording {
+        return Err(anyhow!("the mission ran, but its recording failed: {e}")).runtime();
+    }
+    Ok(())
+}
+
+/// `continuum sim-bridge`.
+pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
+    let mut file = load(args.config.as_deref()).input()?;
+    if let Some(d) = args.domain_id {
+        file.ros2.domain_id = d;
+    }
+    for (name, hz) in [("--camera-hz", args.camera_hz), ("--pose-hz", args.pose_hz)] {
+        if !(hz.is_finite() && hz > 0.0 && hz <= 1000.0) {
+            return Err(anyhow!("{name} {hz} is not in (0, 1000]")).input();
+        }
+    }
+    let mission_file = MissionFile {
+        mission: file.mission.clone(),
+        sim: file.sim.clone(),
+    };
+    let Prepared { mut lab, start, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let mut device = Ros2Device::serve(file.ros2.clone(), "continuum_sim_bridge").runtime()?;
+    tracing::info!(
+        "serving the simulated Mars Lab (seed {}) on ROS domain {}, rover at {start:?}",
+        args.seed,
+        file.ros2.domain_id
+    );
+    let dt = 0.01;
+    let started = Instant::now();
+    let (mut next_pose, mut next_frame) = (lab.now_s(), lab.now_s());
+    let sim_start = lab.now_s();
+    let mut collisions = lab.collisions();
+    loop {
+        let now = started.elapsed().as_secs_f64();
+        if args.duration.is_some_and(|d| now >= d) {
+            break;
+        }
+        let commands = device.poll();
+        if let Some(on) = commands.uv_on {
+            if let Err(e) = lab.set_uv(on) {
+                tracing::warn!("UV lamp: {e}");
+            }
+        }
+        if let Some(t) = commands.twist {
+            if let Err(e) = lab.command(t) {
+                tracing::warn!("drive: {e}");
+            }
+        }
+        lab.wait(dt).map_err(|e| anyhow!("{e}")).runtime()?;
+        let sim_now = lab.now_s();
+        if sim_now >= next_pose {
+            next_pose += 1.0 / args.pose_hz;
+            match lab.pose() {
+                Ok((pose, stamp)) => {
+                    if let Err(e) = device.publish_pose(pose, stamp) {
+                        tracing::warn!("pose: {e}");
+                    }
+                }
+                Err(e) => tracing::warn!("localisation: {e}"),
+            }
+        }
+        if sim_now >= next_frame {
+            next_frame += 1.0 / args.camera_hz;
+            match lab.capture() {
+                Ok(frame) => {
+                    if let Err(e) = device.publish_image(&frame, frame.stamp_s) {
+                        tracing::warn!("camera: {e}");
+                    }
+                }
+                Err(e) => tracing::warn!("camera: {e}"),
+            }
+        }
+        if lab.collisions() > collisions {
+            collisions = lab.collisions();
+            let mut out = std::io::stdout().lock();
+            writeln!(out, "collision {collisions} at {sim_now:.2} s").runtime()?;
+        }
+        // Real time: the simulation's clock keeps pace with the wall clock.
+        let ahead = (sim_now - sim_start) - started.elapsed().as_secs_f64();
+        if ahead > 0.0 {
+            std::thread::sleep(Duration::from_secs_f64(ahead));
+        }
+    }
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "sim-bridge: {:.1} s served, {} collisions",
+        started.elapsed().as_secs_f64(),
+        lab.collisions()
+    )
+    .runtime()?;
+    Ok(())
+}
