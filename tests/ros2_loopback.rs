@@ -3,11 +3,13 @@
 //! seed.
 //!
 //! The two cannot be identical: over ROS 2 the rover drives in real time, its frames come at the
-//! bridge's camera rate and its sensor noise is drawn at other instants. What must hold: the
-//! mission completes with the whole budget spent, without collision and without a refused
-//! message; the first decision (made on the same prior from the same start) is the same; the
-//! information gained is within 35% and the recognition score within 0.05 of the in-process
-//! mission's.
+//! bridge's camera rate and its sensor noise is drawn at other instants, so its readings differ
+//! and, after the first, so may its decisions and its information gain (one UV reading's noise
+//! moves a mission's gain by nats). What must hold: the mission completes with the whole budget
+//! spent, without collision and without a refused message; the first decision (made on the same
+//! prior from the same start) is the same; while the two have decided alike, the poses they
+//! observed from agree within 5 cm and 0.05 rad (the drive's tolerance plus localisation noise);
+//! information is gained; the recognition score is within 0.05 of the in-process mission's.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -92,14 +94,28 @@ fn a_mission_across_two_processes_over_dds_matches_the_in_process_one() {
     assert!(!bridge_stdout.contains("collision"), "{bridge_stdout}");
     assert_eq!(b["steps"][0]["motion"], a["steps"][0]["motion"]);
     assert_eq!(b["steps"][0]["sensor"], a["steps"][0]["sensor"]);
-    let (ga, gb) = (
-        a["info_gain_nats"].as_f64().unwrap(),
-        b["info_gain_nats"].as_f64().unwrap(),
+    let (sa, sb) = (
+        a["steps"].as_array().unwrap(),
+        b["steps"].as_array().unwrap(),
     );
-    assert!(
-        (ga - gb).abs() <= 0.35 * ga,
-        "information {ga} in process, {gb} over ROS 2"
-    );
+    let mut alike = 0;
+    for (x, y) in sa.iter().zip(sb) {
+        if x["motion"] != y["motion"] || x["sensor"] != y["sensor"] {
+            break;
+        }
+        let (p, q) = (x["pose"].as_array().unwrap(), y["pose"].as_array().unwrap());
+        let d = |i: usize| (p[i].as_f64().unwrap() - q[i].as_f64().unwrap()).abs();
+        let dist = d(0).hypot(d(1));
+        let turn =
+            (d(2) + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        assert!(
+            dist <= 0.05 && turn.abs() <= 0.05,
+            "step {alike}: {p:?} in process, {q:?} over ROS 2"
+        );
+        alike += 1;
+    }
+    assert!(alike >= 1);
+    assert!(b["info_gain_nats"].as_f64().unwrap() > 0.0, "{b}");
     let (ra, rb) = (
         a["recognition"].as_f64().unwrap(),
         b["recognition"].as_f64().unwrap(),
@@ -110,5 +126,48 @@ fn a_mission_across_two_processes_over_dds_matches_the_in_process_one() {
     );
     // The ROS 2 run is on record too.
     assert!(remote.join("mission.mcap").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_example_rover_file_parses_and_a_missing_rover_is_a_clear_error() {
+    let dir = temp_dir("norover");
+    let exe = env!("CARGO_BIN_EXE_continuum");
+    let out = Command::new(exe)
+        .args([
+            "rover",
+            "--config",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rover.toml"),
+            "--domain-id",
+            "231",
+            "--connect-timeout",
+            "1",
+            "--no-record",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("first pose"), "{stderr}");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[ros2]\ndomain_id = 400\n").unwrap();
+    let out = Command::new(exe)
+        .args([
+            "rover",
+            "--config",
+            bad.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("domain_id") && stderr.contains("bad.toml"),
+        "{stderr}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
