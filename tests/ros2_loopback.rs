@@ -86,7 +86,7 @@ fn a_mission_across_two_processes_over_dds_matches_the_in_process_one() {
         json(&local.join("summary.json")),
         json(&remote.join("summary.json")),
     );
-    assert_eq!(b["end"], "BudgetSpent", "{b}");
+    assert_eq!(b["end"], "budget spent", "{b}");
     assert_eq!(b["spent"], a["spent"]);
     assert_eq!(b["rejected_messages"], 0);
     assert_eq!(a["collisions"], 0);

@@ -111,13 +111,12 @@ pub fn run(cmd: DatasetCommand) -> Result<(), Failure> {
 fn open(path: &Path) -> Result<LogContents, Failure> {
     let contents = read_log(path).input()?;
     if let Some(damage) = &contents.damage {
-        tracing::warn!(
-            "{damage}; using the {} messages before it",
-            contents.messages.len()
-        );
         #[allow(clippy::print_stderr)]
         {
-            eprintln!("warning: {damage}; using the messages before it");
+            eprintln!(
+                "warning: {damage}; using the {} messages before it",
+                contents.messages.len()
+            );
         }
     }
     Ok(contents)

@@ -311,7 +311,7 @@ fn fly(
     })
 }
 
-fn end_text(end: &MissionEnd) -> String {
+pub(super) fn end_text(end: &MissionEnd) -> String {
     match end {
         MissionEnd::BudgetSpent => "budget spent".to_string(),
         MissionEnd::NoFeasibleAction => "no safe action left".to_string(),

@@ -16,7 +16,9 @@ use hal::{ArmCamera as _, Clock as _, Localization as _, OmniDrive as _, UvLamp 
 use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
 
-use super::mission::{parse_policy, prepare, recognition, run_recorded, MissionFile, Prepared};
+use super::mission::{
+    end_text, parse_policy, prepare, recognition, run_recorded, MissionFile, Prepared,
+};
 use super::{Failure, InputError as _, RuntimeError as _};
 
 /// A rover file: the ROS 2 interface, the mission, and the lab model that gives the a-priori
@@ -169,7 +171,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         "domain_id": file.ros2.domain_id,
         "budget": setup.config.budget,
         "spent": log.spent,
-        "end": format!("{:?}", log.end),
+        "end": end_text(&log.end),
         "actions": log.steps.len(),
         "camera_actions": cameras,
         "uv_actions": log.steps.len() - cameras,
@@ -212,8 +214,8 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     .runtime()?;
     writeln!(
         out,
-        "ended: {:?}; results in {}",
-        log.end,
+        "ended: {}; results in {}",
+        end_text(&log.end),
         args.out.display()
     )
     .runtime()?;
