@@ -109,6 +109,9 @@ pub struct Ros2Config {
     pub max_image_bytes: usize,
     /// With no drive command for this long while moving, the watchdog stops the drive, seconds.
     pub watchdog_s: f64,
+    /// Frames arriving within this long after the UV lamp is switched are not captured (the
+    /// lamp warms up, and a frame in flight was taken before the switch), seconds.
+    pub lamp_settle_s: f64,
     /// The arm camera.
     pub camera: Ros2Camera,
 }
@@ -126,6 +129,7 @@ impl Default for Ros2Config {
             pose_timeout_s: 1.0,
             max_image_bytes: 16 << 20,
             watchdog_s: 0.5,
+            lamp_settle_s: 0.25,
             camera: Ros2Camera::default(),
         }
     }
@@ -155,6 +159,12 @@ impl Ros2Config {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{key}: {v} is not a positive number"));
             }
+        }
+        if !(self.lamp_settle_s.is_finite() && self.lamp_settle_s >= 0.0) {
+            return Err(format!(
+                "ros2.lamp_settle_s: {} is not a non-negative number",
+                self.lamp_settle_s
+            ));
         }
         if self.history_depth == 0 {
             return Err("ros2.history_depth: must be at least 1".to_string());

@@ -44,6 +44,7 @@ pub struct Ros2Rover {
     uv: Publisher<Bool>,
     beliefs: Vec<(String, Publisher<OccupancyGrid>)>,
     latest_pose: Option<(Pose2, Instant)>,
+    lamp_switched: Option<Instant>,
     start: Instant,
     drive: Arc<Mutex<DriveState>>,
     stop_watchdog: Arc<AtomicBool>,
@@ -106,6 +107,7 @@ impl Ros2Rover {
             uv,
             beliefs: Vec::new(),
             latest_pose: None,
+            lamp_switched: None,
             start: Instant::now(),
             drive,
             stop_watchdog,
@@ -205,8 +207,13 @@ impl ArmCamera for Ros2Rover {
         let what = self.config.topics.image.clone();
         let _stale = drain(&self.image, &what);
         let deadline = Instant::now() + Duration::from_secs_f64(self.config.image_timeout_s);
+        let settle = Duration::from_secs_f64(self.config.lamp_settle_s);
         while Instant::now() < deadline {
+            let settled = self.lamp_switched.is_none_or(|t| t.elapsed() >= settle);
             for img in drain(&self.image, &what) {
+                if !settled {
+                    continue;
+                }
                 match image_to_frame(&img, self.now_s(), self.config.max_image_bytes) {
                     Ok(frame) => return Ok(frame),
                     Err(e) => {
@@ -230,6 +237,7 @@ impl ArmCamera for Ros2Rover {
 
 impl UvLamp for Ros2Rover {
     fn set_uv(&mut self, on: bool) -> Result<(), HalError> {
+        self.lamp_switched = Some(Instant::now());
         self.uv
             .publish(Bool { data: on })
             .map_err(|e| HalError::Disconnected {
