@@ -15,8 +15,11 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                // ros2-client warns on every request of the "enhanced" service mapping,
+                // which carries no related sample identity by design.
                 tracing_subscriber::EnvFilter::new(
-                    "warn,rustdds=off,ros2_client::distributions=error",
+                    "warn,rustdds=off,ros2_client::distributions=error,\
+                     ros2_client::service::wrappers=error",
                 )
             }),
         )

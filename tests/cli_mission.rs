@@ -66,3 +66,31 @@ fn bad_mission_requests_exit_with_two() {
     let (code, _, stderr) = continuum(&["mission", "--config", file.to_str().unwrap(), "--out", o]);
     assert_eq!(code, 2, "{stderr}");
 }
+
+#[test]
+fn a_camera_that_never_delivers_ends_the_mission_with_exit_one_and_its_results_written() {
+    let dir = temp_dir("lost-camera");
+    let file = dir.join("mission.toml");
+    std::fs::write(&file, "[sim.faults]\ndropped_frame_probability = 1.0\n").unwrap();
+    let out = dir.join("out");
+    let (code, stdout, stderr) = continuum(&[
+        "mission",
+        "--config",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("hardware failure") && stderr.contains(out.to_str().unwrap()),
+        "{stderr}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        doc["end"].as_str().unwrap().starts_with("hardware failure"),
+        "{doc}"
+    );
+    assert_eq!(doc["collisions"], 0);
+    assert!(out.join("report.png").exists() && out.join("mission.mcap").exists());
+}

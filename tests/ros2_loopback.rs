@@ -171,3 +171,72 @@ fn the_example_rover_file_parses_and_a_missing_rover_is_a_clear_error() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_ends_clearly() {
+    let dir = temp_dir("service");
+    let domain = (110 + std::process::id() % 50).to_string();
+    let exe = env!("CARGO_BIN_EXE_continuum");
+    // The bridge's lamp never lights: each switch-on is answered `success: false`.
+    let file = dir.join("rover.toml");
+    std::fs::write(
+        &file,
+        "[ros2]\nlamp = \"service\"\n\n[sim.faults]\nuv_failure_probability = 1.0\n",
+    )
+    .unwrap();
+    let bridge = Command::new(exe)
+        .args(["sim-bridge", "--seed", "1", "--domain-id", &domain])
+        .args(["--duration", "90", "--config", file.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = dir.join("out");
+    let rover = Command::new(exe)
+        .args([
+            "rover",
+            "--seed",
+            "1",
+            "--domain-id",
+            &domain,
+            "--no-record",
+        ])
+        .args([
+            "--config",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let mut bridge = bridge;
+    let _ = bridge.kill();
+    let bridge_out = bridge.wait_with_output().unwrap();
+    // The executive carries on after a refused switch, and three actions in a row without an
+    // observation end the mission as a hardware failure: exit code 1, results written.
+    let stderr = String::from_utf8_lossy(&rover.stderr);
+    assert_eq!(
+        rover.status.code(),
+        Some(1),
+        "rover: {stderr}\nbridge: {}",
+        String::from_utf8_lossy(&bridge_out.stderr)
+    );
+    assert!(stderr.contains("hardware failure"), "{stderr}");
+    let s = json(&out.join("summary.json"));
+    assert_eq!(
+        s["end"], "hardware failure: 3 actions in a row without a usable observation",
+        "{s}"
+    );
+    let steps = s["steps"].as_array().unwrap();
+    let uv: Vec<_> = steps.iter().filter(|x| x["sensor"] == "uv").collect();
+    assert_eq!(uv.len(), 3, "{s}");
+    for step in &uv {
+        let note = step["note"].as_str().unwrap_or_default();
+        assert!(
+            note.contains("refused") && note.contains("did not light"),
+            "a UV step without the lamp's refusal: {step}"
+        );
+    }
+    assert_eq!(s["rejected_messages"], 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

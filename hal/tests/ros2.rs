@@ -4,16 +4,20 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use hal::ros2::msgs::Image;
-use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
-use hal::{ArmCamera, Frame, HalError, Localization, OmniDrive, PixelEncoding, Pose2, Twist2};
+use hal::ros2::{LampInterface, Ros2Config, Ros2Device, Ros2Rover};
+use hal::{
+    ArmCamera, Frame, HalError, Localization, OmniDrive, PixelEncoding, Pose2, Twist2, UvLamp,
+};
 
 /// A domain of its own per test, so that tests running at once do not hear each other.
 fn config(offset: u16) -> Ros2Config {
     Ros2Config {
-        domain_id: 120 + (std::process::id() % 40) as u16 + offset * 40,
+        domain_id: 100 + (std::process::id() % 30) as u16 + offset * 30,
         image_timeout_s: 5.0,
         pose_timeout_s: 0.5,
         watchdog_s: 0.3,
@@ -131,4 +135,58 @@ fn the_watchdog_stops_a_drive_whose_commands_stop() {
         }),
         Err(HalError::InvalidCommand { .. })
     ));
+}
+
+#[test]
+fn the_lamp_service_answers_and_a_refusal_or_no_answer_is_an_error() {
+    let cfg = Ros2Config {
+        lamp: LampInterface::Service,
+        lamp_timeout_s: 20.0,
+        ..config(2)
+    };
+    let device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
+    let mut rover = Ros2Rover::connect(cfg).unwrap();
+    let stop = Arc::new(AtomicBool::new(false));
+    let server = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut device = device;
+            let mut switched = Vec::new();
+            while !stop.load(Ordering::Relaxed) {
+                device.poll_with(|on| {
+                    switched.push(on);
+                    if on {
+                        Ok(())
+                    } else {
+                        Err("the lamp's relay is stuck".to_string())
+                    }
+                });
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            switched
+        })
+    };
+    // The first call also waits out discovery (the request is repeated until answered).
+    rover.set_uv(true).unwrap();
+    match rover.set_uv(false) {
+        Err(HalError::Fault { detail, .. }) => {
+            assert!(detail.contains("relay is stuck"), "{detail}")
+        }
+        other => panic!("a refused switch must be a fault, got {other:?}"),
+    }
+    stop.store(true, Ordering::Relaxed);
+    let switched = server.join().unwrap();
+    assert!(switched.contains(&true), "{switched:?}");
+    assert_eq!(switched.last(), Some(&false), "{switched:?}");
+
+    // Nobody serves the lamp on this domain: no answer is a timeout, not a hang.
+    let mut alone = Ros2Rover::connect(Ros2Config {
+        lamp: LampInterface::Service,
+        lamp_timeout_s: 0.3,
+        ..config(3)
+    })
+    .unwrap();
+    let started = Instant::now();
+    assert!(matches!(alone.set_uv(true), Err(HalError::Timeout { .. })));
+    assert!(started.elapsed() >= Duration::from_millis(300));
 }

@@ -506,7 +506,20 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         ))
         .runtime();
     }
-    Ok(())
+    hardware_failure(&log.end, &args.out)
+}
+
+/// A mission that a hardware failure ended is a failed run (exit code 1), reported after its
+/// results are written.
+pub(super) fn hardware_failure(end: &MissionEnd, out: &Path) -> Result<(), Failure> {
+    match end {
+        MissionEnd::HalFailure(why) => Err(anyhow!(
+            "the mission was ended by a hardware failure ({why}); what it learned is in {}",
+            out.display()
+        ))
+        .runtime(),
+        MissionEnd::BudgetSpent | MissionEnd::NoFeasibleAction => Ok(()),
+    }
 }
 
 pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {

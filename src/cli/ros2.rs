@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
 
 use super::mission::{
-    end_text, parse_policy, prepare, recognition, run_recorded, MissionFile, Prepared,
+    end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, MissionFile,
+    Prepared,
 };
 use super::{Failure, InputError as _, RuntimeError as _};
 
@@ -222,7 +223,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     if let Some(Err(e)) = recording {
         return Err(anyhow!("the mission ran, but its recording failed: {e}")).runtime();
     }
-    Ok(())
+    hardware_failure(&log.end, &args.out)
 }
 
 /// `continuum sim-bridge`.
@@ -257,12 +258,8 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
         if args.duration.is_some_and(|d| now >= d) {
             break;
         }
-        let commands = device.poll();
-        if let Some(on) = commands.uv_on {
-            if let Err(e) = lab.set_uv(on) {
-                tracing::warn!("UV lamp: {e}");
-            }
-        }
+        // A lamp that fails to light answers a service call with the failure.
+        let commands = device.poll_with(|on| lab.set_uv(on).map_err(|e| e.to_string()));
         if let Some(t) = commands.twist {
             if let Err(e) = lab.command(t) {
                 tracing::warn!("drive: {e}");

@@ -14,6 +14,41 @@ pub enum PoseType {
     Odometry,
 }
 
+/// How the UV lamp is switched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LampInterface {
+    /// Publish `std_msgs/msg/Bool` on `topics.uv_lamp`: fire and forget (a lamp that fails to
+    /// light shows only in the frames).
+    Topic,
+    /// Call the `std_srvs/srv/SetBool` service `topics.uv_lamp` and wait for its answer: a
+    /// refusal (`success: false`) or no answer within `lamp_timeout_s` is an error the mission
+    /// sees.
+    Service,
+}
+
+/// How ROS 2 services map onto DDS topics; it must be the one the rover's RMW uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ServiceMapping {
+    /// The DDS-RPC "enhanced" mapping: Fast DDS, the default RMW of Humble and Jazzy.
+    Enhanced,
+    /// The DDS-RPC "basic" mapping (RTI Connext with `RMW_CONNEXT_REQUEST_REPLY_MAPPING=basic`).
+    Basic,
+    /// The mapping of `rmw_cyclonedds_cpp`.
+    Cyclone,
+}
+
+impl From<ServiceMapping> for ros2_client::ServiceMapping {
+    fn from(m: ServiceMapping) -> Self {
+        match m {
+            ServiceMapping::Enhanced => Self::Enhanced,
+            ServiceMapping::Basic => Self::Basic,
+            ServiceMapping::Cyclone => Self::Cyclone,
+        }
+    }
+}
+
 /// Topic names (absolute or relative to the node's namespace).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -26,7 +61,8 @@ pub struct Ros2Topics {
     pub pose_type: PoseType,
     /// Drive commands (`geometry_msgs/msg/Twist`, body frame).
     pub cmd_vel: String,
-    /// The UV lamp (`std_msgs/msg/Bool`).
+    /// The UV lamp: a `std_msgs/msg/Bool` topic, or a `std_srvs/srv/SetBool` service when
+    /// `lamp = "service"`.
     pub uv_lamp: String,
     /// Prefix of the belief maps (`nav_msgs/msg/OccupancyGrid`, one per location type).
     pub belief_prefix: String,
@@ -112,6 +148,13 @@ pub struct Ros2Config {
     /// Frames arriving within this long after the UV lamp is switched are not captured (the
     /// lamp warms up, and a frame in flight was taken before the switch), seconds.
     pub lamp_settle_s: f64,
+    /// How the UV lamp is switched.
+    pub lamp: LampInterface,
+    /// The service mapping of `lamp = "service"`.
+    pub service_mapping: ServiceMapping,
+    /// With `lamp = "service"`, a switch not answered within this is `HalError::Timeout`
+    /// (the request is repeated meanwhile; switching is idempotent), seconds.
+    pub lamp_timeout_s: f64,
     /// The arm camera.
     pub camera: Ros2Camera,
 }
@@ -130,6 +173,9 @@ impl Default for Ros2Config {
             max_image_bytes: 16 << 20,
             watchdog_s: 0.5,
             lamp_settle_s: 0.25,
+            lamp: LampInterface::Topic,
+            service_mapping: ServiceMapping::Enhanced,
+            lamp_timeout_s: 2.0,
             camera: Ros2Camera::default(),
         }
     }
@@ -151,6 +197,7 @@ impl Ros2Config {
             ("ros2.image_timeout_s", self.image_timeout_s),
             ("ros2.pose_timeout_s", self.pose_timeout_s),
             ("ros2.watchdog_s", self.watchdog_s),
+            ("ros2.lamp_timeout_s", self.lamp_timeout_s),
             (
                 "ros2.camera.ground_sampling_m",
                 self.camera.ground_sampling_m,

@@ -2,17 +2,17 @@
 //! over ROS 2: it takes drive commands and lamp switches and publishes frames and poses on the
 //! same topics and types [`super::Ros2Rover`] uses.
 
-use ros2_client::{Publisher, Subscription};
+use ros2_client::{Publisher, Server, Subscription};
 
 use crate::error::HalError;
 use crate::frame::Frame;
 use crate::geometry::{Pose2, Twist2};
 
-use super::config::{PoseType, Ros2Config};
+use super::config::{LampInterface, PoseType, Ros2Config};
 use super::link::{drain, types, Link};
 use super::msgs::{
     frame_to_image, msg_to_twist, pose2_to_pose, Bool, Header, Image, Odometry, PoseStamped,
-    PoseWithCovariance, Time, Twist,
+    PoseWithCovariance, SetBoolRequest, SetBoolResponse, Time, Twist,
 };
 
 enum PosePub {
@@ -20,12 +20,21 @@ enum PosePub {
     Odometry(Publisher<Odometry>),
 }
 
+/// The lamp's side of the switch: a topic or a service.
+// One per rover, held for its lifetime: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+enum LampInput {
+    Topic(Subscription<Bool>),
+    Service(Server<SetBoolRequest, SetBoolResponse>),
+}
+
 /// Commands received since the last poll.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DeviceCommands {
     /// The latest valid drive command, if any arrived.
     pub twist: Option<Twist2>,
-    /// The latest lamp state, if any arrived.
+    /// The lamp state last switched to, if a lamp command arrived (already applied through
+    /// [`Ros2Device::poll_with`]'s switch; over a service, only switches that succeeded).
     pub uv_on: Option<bool>,
     /// Commands refused (non-finite twists).
     pub rejected: usize,
@@ -36,7 +45,7 @@ pub struct Ros2Device {
     config: Ros2Config,
     _link: Link,
     cmd_vel: Subscription<Twist>,
-    uv: Subscription<Bool>,
+    uv: LampInput,
     image: Publisher<Image>,
     pose: PosePub,
 }
@@ -54,7 +63,16 @@ impl Ros2Device {
         let mut link = Link::open(&config, node_name)?;
         let t = config.topics.clone();
         let cmd_vel = link.subscription(&t.cmd_vel, types::TWIST, true)?;
-        let uv = link.subscription(&t.uv_lamp, types::BOOL, true)?;
+        let uv = match config.lamp {
+            LampInterface::Topic => {
+                LampInput::Topic(link.subscription(&t.uv_lamp, types::BOOL, true)?)
+            }
+            LampInterface::Service => LampInput::Service(link.server(
+                &t.uv_lamp,
+                types::SET_BOOL,
+                config.service_mapping.into(),
+            )?),
+        };
         let image = link.publisher(&t.image, types::IMAGE, false)?;
         let pose = match t.pose_type {
             PoseType::PoseStamped => {
@@ -74,20 +92,71 @@ impl Ros2Device {
         })
     }
 
-    /// Takes the commands that arrived since the last call.
+    /// Takes the commands that arrived since the last call; lamp switches are accepted as they
+    /// come (see [`Ros2Device::poll_with`]).
     pub fn poll(&mut self) -> DeviceCommands {
+        self.poll_with(|_| Ok(()))
+    }
+
+    /// Takes the commands that arrived since the last call, switching the lamp through
+    /// `switch_lamp` for each lamp command in order: over a service, its outcome is the answer
+    /// (`Err(why)` answers `success: false` with `why`); over a topic, an error is logged.
+    pub fn poll_with(
+        &mut self,
+        mut switch_lamp: impl FnMut(bool) -> Result<(), String>,
+    ) -> DeviceCommands {
         let mut out = DeviceCommands::default();
-        for m in drain(&self.cmd_vel, &self.config.topics.cmd_vel) {
+        let topics = &self.config.topics;
+        for m in drain(&self.cmd_vel, &topics.cmd_vel) {
             match msg_to_twist(&m) {
                 Ok(t) => out.twist = Some(t),
                 Err(e) => {
                     out.rejected += 1;
-                    tracing::error!("{}: rejected: {e}", self.config.topics.cmd_vel);
+                    tracing::error!("{}: rejected: {e}", topics.cmd_vel);
                 }
             }
         }
-        if let Some(last) = drain(&self.uv, &self.config.topics.uv_lamp).last() {
-            out.uv_on = Some(last.data);
+        match &self.uv {
+            LampInput::Topic(sub) => {
+                for m in drain(sub, &topics.uv_lamp) {
+                    if let Err(why) = switch_lamp(m.data) {
+                        tracing::warn!("{}: the lamp did not switch: {why}", topics.uv_lamp);
+                    }
+                    out.uv_on = Some(m.data);
+                }
+            }
+            LampInput::Service(server) => loop {
+                match server.receive_request() {
+                    Ok(Some((id, request))) => {
+                        let outcome = switch_lamp(request.data);
+                        let state = if request.data { "on" } else { "off" };
+                        let reply = match &outcome {
+                            Ok(()) => SetBoolResponse {
+                                success: true,
+                                message: format!("UV lamp {state}"),
+                            },
+                            Err(why) => SetBoolResponse {
+                                success: false,
+                                message: why.clone(),
+                            },
+                        };
+                        if outcome.is_ok() {
+                            out.uv_on = Some(request.data);
+                        }
+                        if let Err(e) = server.send_response(id, reply) {
+                            tracing::error!("{}: the answer was not sent: {e:?}", topics.uv_lamp);
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        tracing::error!(
+                            "{}: a request that does not deserialise: {e:?}",
+                            topics.uv_lamp
+                        );
+                        break;
+                    }
+                }
+            },
         }
         out
     }

@@ -2,8 +2,8 @@
 
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
-    Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher,
-    QosProfile, Subscription,
+    Client, Context, ContextOptions, Message, MessageTypeName, Name, Node, NodeName, NodeOptions,
+    Publisher, QosProfile, Server, ServiceTypeName, Subscription,
 };
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -118,6 +118,53 @@ impl Link {
     }
 }
 
+impl Link {
+    fn service_name(name: &str) -> Result<Name, HalError> {
+        let (ns, base) = split(name);
+        Name::new(&ns, &base).map_err(|e| disconnected(name, format!("not a service name: {e:?}")))
+    }
+
+    /// A service client (requests and replies reliable, as ROS 2's service defaults).
+    pub(crate) fn client<Req: Message + Clone + 'static, Resp: Message + 'static>(
+        &mut self,
+        name: &str,
+        (package, type_name): (&str, &str),
+        mapping: ros2_client::ServiceMapping,
+    ) -> Result<Client<Req, Resp>, HalError> {
+        let service = Self::service_name(name)?;
+        let qos = self.qos(true);
+        self.node
+            .create_client(
+                mapping,
+                &service,
+                &ServiceTypeName::new(package, type_name),
+                qos.clone(),
+                qos,
+            )
+            .map_err(|e| disconnected(name, format!("{e:?}")))
+    }
+
+    /// A service server (see [`Link::client`]).
+    pub(crate) fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
+        &mut self,
+        name: &str,
+        (package, type_name): (&str, &str),
+        mapping: ros2_client::ServiceMapping,
+    ) -> Result<Server<Req, Resp>, HalError> {
+        let service = Self::service_name(name)?;
+        let qos = self.qos(true);
+        self.node
+            .create_server(
+                mapping,
+                &service,
+                &ServiceTypeName::new(package, type_name),
+                qos.clone(),
+                qos,
+            )
+            .map_err(|e| disconnected(name, format!("{e:?}")))
+    }
+}
+
 /// ROS 2 type names.
 pub(crate) mod types {
     pub(crate) const IMAGE: (&str, &str) = ("sensor_msgs", "Image");
@@ -125,6 +172,7 @@ pub(crate) mod types {
     pub(crate) const ODOMETRY: (&str, &str) = ("nav_msgs", "Odometry");
     pub(crate) const TWIST: (&str, &str) = ("geometry_msgs", "Twist");
     pub(crate) const BOOL: (&str, &str) = ("std_msgs", "Bool");
+    pub(crate) const SET_BOOL: (&str, &str) = ("std_srvs", "SetBool");
     pub(crate) const OCCUPANCY_GRID: (&str, &str) = ("nav_msgs", "OccupancyGrid");
 }
 

@@ -6,7 +6,7 @@
 //! | arm camera | `/arm_camera/image_raw` | `sensor_msgs/msg/Image` (`rgb8`, `bgr8`, `mono8`) | in |
 //! | localisation | `/localization/pose` | `geometry_msgs/msg/PoseStamped` or `nav_msgs/msg/Odometry` | in |
 //! | drive | `/cmd_vel` | `geometry_msgs/msg/Twist`, body frame (REP-103) | out |
-//! | UV lamp | `/uv_lamp` | `std_msgs/msg/Bool` | out |
+//! | UV lamp | `/uv_lamp` | `std_msgs/msg/Bool`, or the service `std_srvs/srv/SetBool` | out |
 //! | belief maps | `/belief/<name>` | `nav_msgs/msg/OccupancyGrid` | out |
 //!
 //! [`Ros2Device`] is the other side of the same interface, to serve a simulated rover. Topic
@@ -20,6 +20,6 @@ mod link;
 pub mod msgs;
 mod rover;
 
-pub use config::{PoseType, Ros2Camera, Ros2Config, Ros2Topics};
+pub use config::{LampInterface, PoseType, Ros2Camera, Ros2Config, Ros2Topics, ServiceMapping};
 pub use device::{DeviceCommands, Ros2Device};
 pub use rover::Ros2Rover;

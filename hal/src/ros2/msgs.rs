@@ -212,6 +212,26 @@ pub struct Bool {
     pub data: bool,
 }
 
+/// `std_srvs/srv/SetBool` request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct SetBoolRequest {
+    /// The state asked for.
+    pub data: bool,
+}
+
+impl ros2_client::Message for SetBoolRequest {}
+
+/// `std_srvs/srv/SetBool` response.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct SetBoolResponse {
+    /// Whether the switch took effect.
+    pub success: bool,
+    /// What happened, for people.
+    pub message: String,
+}
+
+impl ros2_client::Message for SetBoolResponse {}
+
 /// `nav_msgs/msg/MapMetaData`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MapMetaData {

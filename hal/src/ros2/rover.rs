@@ -9,23 +9,31 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use ros2_client::{Publisher, Subscription};
+use ros2_client::{Client, Publisher, Subscription};
 
 use crate::error::HalError;
 use crate::frame::{CameraModel, Frame};
 use crate::geometry::{Pose2, Twist2};
 use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
 
-use super::config::{PoseType, Ros2Config};
+use super::config::{LampInterface, PoseType, Ros2Config};
 use super::link::{drain, types, Link};
 use super::msgs::{
     image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry, PoseStamped,
-    Twist,
+    SetBoolRequest, SetBoolResponse, Twist,
 };
 
 enum PoseSub {
     Stamped(Subscription<PoseStamped>),
     Odometry(Subscription<Odometry>),
+}
+
+/// The UV lamp's switch: a topic or a service.
+// One per rover, held for its lifetime: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+enum LampSwitch {
+    Topic(Publisher<Bool>),
+    Service(Client<SetBoolRequest, SetBoolResponse>),
 }
 
 /// What the watchdog watches.
@@ -41,7 +49,7 @@ pub struct Ros2Rover {
     image: Subscription<Image>,
     pose_sub: PoseSub,
     cmd_vel: Arc<Publisher<Twist>>,
-    uv: Publisher<Bool>,
+    uv: LampSwitch,
     beliefs: Vec<(String, Publisher<OccupancyGrid>)>,
     latest_pose: Option<(Pose2, Instant)>,
     lamp_switched: Option<Instant>,
@@ -68,7 +76,16 @@ impl Ros2Rover {
             }
         };
         let cmd_vel = Arc::new(link.publisher(&t.cmd_vel, types::TWIST, true)?);
-        let uv = link.publisher(&t.uv_lamp, types::BOOL, true)?;
+        let uv = match config.lamp {
+            LampInterface::Topic => {
+                LampSwitch::Topic(link.publisher(&t.uv_lamp, types::BOOL, true)?)
+            }
+            LampInterface::Service => LampSwitch::Service(link.client(
+                &t.uv_lamp,
+                types::SET_BOOL,
+                config.service_mapping.into(),
+            )?),
+        };
         let drive = Arc::new(Mutex::new(DriveState {
             last_command: Instant::now(),
             moving: false,
@@ -236,14 +253,68 @@ impl ArmCamera for Ros2Rover {
 }
 
 impl UvLamp for Ros2Rover {
+    /// With `lamp = "service"`, returns once the lamp's server answered: `HalError::Fault` when
+    /// it refused, `HalError::Timeout` when it did not answer within `lamp_timeout_s`.
     fn set_uv(&mut self, on: bool) -> Result<(), HalError> {
         self.lamp_switched = Some(Instant::now());
-        self.uv
-            .publish(Bool { data: on })
-            .map_err(|e| HalError::Disconnected {
-                what: self.config.topics.uv_lamp.clone(),
-                detail: format!("{e:?}"),
-            })
+        let name = &self.config.topics.uv_lamp;
+        let lost = |e: &dyn std::fmt::Debug| HalError::Disconnected {
+            what: name.clone(),
+            detail: format!("{e:?}"),
+        };
+        let client = match &self.uv {
+            LampSwitch::Topic(publisher) => {
+                return publisher.publish(Bool { data: on }).map_err(|e| lost(&e));
+            }
+            LampSwitch::Service(client) => client,
+        };
+        // A request sent before discovery matched the server is lost, so it is repeated until
+        // an answer to any of them comes (switching twice to the same state is harmless).
+        let timeout = Duration::from_secs_f64(self.config.lamp_timeout_s);
+        let resend = (timeout / 8).max(Duration::from_millis(50));
+        let started = Instant::now();
+        let mut sent = Vec::new();
+        let mut last_sent: Option<Instant> = None;
+        while started.elapsed() < timeout {
+            if last_sent.is_none_or(|t| t.elapsed() >= resend) {
+                sent.push(
+                    client
+                        .send_request(SetBoolRequest { data: on })
+                        .map_err(|e| lost(&e))?,
+                );
+                last_sent = Some(Instant::now());
+            }
+            loop {
+                match client.receive_response() {
+                    Ok(Some((id, reply))) if sent.contains(&id) => {
+                        return if reply.success {
+                            Ok(())
+                        } else {
+                            Err(HalError::Fault {
+                                what: format!("uv lamp ({name})"),
+                                detail: format!(
+                                    "switching {} was refused: {}",
+                                    if on { "on" } else { "off" },
+                                    reply.message
+                                ),
+                            })
+                        };
+                    }
+                    // Another client's answer, or one to a request of an earlier switch.
+                    Ok(Some(_)) => {}
+                    Ok(None) => break,
+                    Err(e) => {
+                        tracing::error!("{name}: an answer that does not deserialise: {e:?}");
+                        break;
+                    }
+                }
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Err(HalError::Timeout {
+            what: format!("{name} (std_srvs/srv/SetBool)"),
+            after_s: self.config.lamp_timeout_s,
+        })
     }
 }
 
