@@ -120,3 +120,63 @@ fn bad_input_is_exit_code_2_with_a_clear_message() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn a_labelled_set_of_the_lab_is_in_the_layout_perceive_eval_reads_and_perception_finds_its_rocks() {
+    let out = temp_dir("labelled");
+    let out_s = out.to_str().unwrap();
+    let (code, stdout, stderr) =
+        continuum(&["sim", "labelled-set", "--frames", "6", "--out", out_s]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("6 frames"), "{stdout}");
+    for k in 0..6 {
+        let name = format!("sim{k:03}");
+        assert_eq!(png_size(&out.join(format!("{name}.png"))), (640, 480));
+        assert_eq!(png_size(&out.join(format!("{name}.mask.png"))), (640, 480));
+        let rocks: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("{name}.rocks.json"))).unwrap(),
+        )
+        .unwrap();
+        for rock in rocks["rocks"].as_array().unwrap() {
+            assert!(rock["label"].as_u64().unwrap() >= 1, "{rock}");
+            assert!(rock["area_m2"].as_f64().unwrap() > 0.0, "{rock}");
+        }
+    }
+    // The same seed writes the same set.
+    let again = temp_dir("labelled-again");
+    let (code, _, stderr) = continuum(&[
+        "sim",
+        "labelled-set",
+        "--frames",
+        "6",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    for k in 0..6 {
+        let name = format!("sim{k:03}.mask.png");
+        assert_eq!(
+            std::fs::read(out.join(&name)).unwrap(),
+            std::fs::read(again.join(&name)).unwrap()
+        );
+    }
+    let report = out.join("eval");
+    let (code, stdout, stderr) = continuum(&[
+        "perceive",
+        "eval",
+        out_s,
+        "--json",
+        "--out",
+        report.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let (iou, recall) = (
+        doc["pixel_iou"].as_f64().unwrap(),
+        doc["recall"].as_f64().unwrap(),
+    );
+    assert!(iou > 0.5 && recall > 0.7, "IoU {iou}, recall {recall}");
+    let (code, _, stderr) = continuum(&["sim", "labelled-set", "--frames", "0", "--out", out_s]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--frames"), "{stderr}");
+}

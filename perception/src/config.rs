@@ -130,6 +130,10 @@ impl Default for ClassifyConfig {
 pub struct RockConfig {
     /// Smallest rock reported, pixels of the frame.
     pub min_area_px: u32,
+    /// Largest rock reported, square metres of ground: a larger region unlike the ground
+    /// model is ground of another look (a change of terrain in view), not a rock. The Mars
+    /// Lab's largest rocks are under 20 cm^2; larger ones are obstacles in the occupancy map.
+    pub max_area_m2: f64,
     /// Standard deviation of the Gaussian that smooths rock outlines, pixels of the frame.
     pub outline_smoothing_px: f64,
     /// Rec. 601 luma of the bare ground's albedo, 0 to 1: a rock's colour is its brightness
@@ -141,6 +145,7 @@ impl Default for RockConfig {
     fn default() -> Self {
         Self {
             min_area_px: 200,
+            max_area_m2: 0.01,
             outline_smoothing_px: 4.0,
             ground_albedo: 0.48,
         }
@@ -281,6 +286,12 @@ impl PerceptionConfig {
             return Err(invalid(
                 "rocks.outline_smoothing_px",
                 format!("{} is outside 0..=50", self.rocks.outline_smoothing_px),
+            ));
+        }
+        if self.rocks.max_area_m2.is_nan() || self.rocks.max_area_m2 <= 0.0 {
+            return Err(invalid(
+                "rocks.max_area_m2",
+                format!("{} is not a positive area", self.rocks.max_area_m2),
             ));
         }
         let albedo = self.rocks.ground_albedo;

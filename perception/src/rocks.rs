@@ -128,6 +128,8 @@ pub(crate) struct Measure<'a> {
     pub ground_sampling_m: f64,
     /// Smallest rock kept, pixels.
     pub min_area_px: u32,
+    /// Largest rock kept, square metres.
+    pub max_area_m2: f64,
     /// Feature thresholds.
     pub thresholds: &'a FeatureThresholds,
 }
@@ -188,7 +190,8 @@ pub(crate) fn instances(
     let mut rocks: Vec<(usize, RockDetection)> = Vec::new();
     for k in 0..n {
         let a = &acc[k + 1];
-        if a.count < u64::from(m.min_area_px.max(1)) {
+        let area_m2 = a.count as f64 * m.ground_sampling_m * m.ground_sampling_m;
+        if a.count < u64::from(m.min_area_px.max(1)) || area_m2 > m.max_area_m2 {
             continue;
         }
         let contour = contours.get(k).cv("rock outline")?;
@@ -207,7 +210,7 @@ pub(crate) fn instances(
         let relative = median / f64::from(m.ground_level.max(1e-6));
         let features = RockFeatures {
             circularity,
-            area_m2: count * m.ground_sampling_m * m.ground_sampling_m,
+            area_m2,
             colour: relative * m.ground_albedo,
         };
         rocks.push((
@@ -347,6 +350,7 @@ mod tests {
             ground_albedo: 0.3,
             ground_sampling_m: 0.001,
             min_area_px: 10,
+            max_area_m2: f64::INFINITY,
             thresholds: &t,
         };
         let (rocks, labels) = instances(&mask, &m).unwrap();
@@ -391,6 +395,17 @@ mod tests {
         );
         assert_eq!(labels.iter().filter(|&&l| l == 2).count(), 1000);
         assert!(!bar.touches_border);
+
+        // With the largest rock at 0.002 m^2, the disc (0.0028 m^2) is ground: not reported,
+        // its pixels unlabelled; the bar (0.001 m^2) stays.
+        let m = Measure {
+            max_area_m2: 0.002,
+            ..m
+        };
+        let (rocks, labels) = instances(&mask, &m).unwrap();
+        assert_eq!(rocks.len(), 1);
+        assert_eq!(rocks[0].area_px, 1000.0);
+        assert_eq!(labels.iter().filter(|&&l| l != 0).count(), 1000);
     }
 
     #[test]

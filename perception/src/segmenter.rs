@@ -106,6 +106,7 @@ impl Segmentation {
             ground_albedo: self.rocks_config.ground_albedo,
             ground_sampling_m: self.ground_sampling_m,
             min_area_px: 1,
+            max_area_m2: f64::INFINITY,
             thresholds: &self.thresholds,
         };
         Ok(instances(&mat, &measure)?.0)
@@ -245,6 +246,7 @@ impl RockSegmenter {
             ground_albedo: config.rocks.ground_albedo,
             ground_sampling_m: camera.ground_sampling_m,
             min_area_px: config.rocks.min_area_px,
+            max_area_m2: config.rocks.max_area_m2,
             thresholds: &config.feature_thresholds,
         };
         let (rocks, rock_labels) = instances(&mask, &measure)?;

@@ -1,4 +1,5 @@
-//! `continuum sim snapshot`: a look at the simulated Mars Lab.
+//! `continuum sim snapshot`: a look at the simulated Mars Lab; `continuum sim labelled-set`:
+//! rendered frames with their true rock masks, in the layout `continuum perceive eval` reads.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -21,6 +22,25 @@ pub enum SimCommand {
     /// Render the arm camera at a pose and draw the whole lab: frame.png, mask.png, lab.png and
     /// truth.json in --out.
     Snapshot(SnapshotArgs),
+    /// Render arm-camera frames at random poses in the lab with their true rock masks and rock
+    /// features, as a labelled set for `continuum perceive eval`.
+    LabelledSet(LabelledSetArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct LabelledSetArgs {
+    /// Number of frames.
+    #[arg(long, default_value_t = 20)]
+    frames: usize,
+    /// Seed of the lab's layout and of the poses.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// A TOML file with the keys of `simrover::SimConfig` (unknown keys are errors).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "out/sim-labelled")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -46,6 +66,7 @@ pub struct SnapshotArgs {
 pub fn run(cmd: SimCommand) -> Result<(), Failure> {
     match cmd {
         SimCommand::Snapshot(args) => snapshot(&args),
+        SimCommand::LabelledSet(args) => labelled_set(&args),
     }
 }
 
@@ -160,6 +181,130 @@ fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
     writeln!(
         out,
         "wrote frame.png, mask.png, lab.png and truth.json to {}",
+        args.out.display()
+    )
+    .runtime()?;
+    Ok(())
+}
+
+/// Rocks per frame a labelled mask can hold (one byte per pixel, 0 for ground).
+const MAX_LABELLED_ROCKS: usize = 255;
+
+fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
+    use rand::{Rng as _, SeedableRng as _};
+    if args.frames == 0 {
+        return Err(anyhow!("--frames must be at least 1")).input();
+    }
+    let config = match &args.config {
+        Some(path) => SimConfig::from_file(path).input()?,
+        None => SimConfig::default(),
+    };
+    let mut lab = MarsLab::new(config, args.seed).input()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .runtime()?;
+    // The poses have a stream of their own, so the lab's noise does not move them.
+    let mut rng = autonomy::plan::PlanRng::seed_from_u64(args.seed ^ 0x6c61_6265_6c6c_6564);
+    let (w_m, h_m) = lab.arena_m();
+    let progress = indicatif::ProgressBar::new(args.frames as u64);
+    let (mut written, mut tries, mut skipped) = (0usize, 0usize, 0usize);
+    let (mut rocks_total, mut whole_total) = (0usize, 0usize);
+    while written < args.frames {
+        tries += 1;
+        if tries > 200 * args.frames {
+            return Err(anyhow!(
+                "found only {written} of {} poses where the rover fits and the camera sees no \
+                 obstacle in {tries} tries",
+                args.frames
+            ))
+            .runtime();
+        }
+        let pose = Pose2::new(
+            rng.random_range(0.0..w_m),
+            rng.random_range(0.0..h_m),
+            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+        );
+        if lab.teleport(pose).is_err() {
+            continue; // the rover does not fit there
+        }
+        let frame = match lab.capture() {
+            Ok(f) => f,
+            Err(hal::HalError::Timeout { .. }) => continue, // an injected dropped frame
+            Err(e) => return Err(anyhow!("capturing a frame: {e}")).runtime(),
+        };
+        let Some(truth) = lab.last_frame_truth().cloned() else {
+            return Err(anyhow!("no ground truth for the captured frame")).runtime();
+        };
+        // Walls, supports and large rocks are obstacles, not rocks of the network: a frame
+        // showing one is not a fair test of rock segmentation.
+        if truth.labels.contains(&simrover::OBSTACLE_LABEL) {
+            skipped += 1;
+            continue;
+        }
+        if truth.rocks.len() > MAX_LABELLED_ROCKS {
+            return Err(anyhow!(
+                "a frame shows {} rocks, more than a one-byte mask holds ({MAX_LABELLED_ROCKS})",
+                truth.rocks.len()
+            ))
+            .runtime();
+        }
+        let name = format!("sim{written:03}");
+        let label_of = |id: u32| {
+            truth
+                .rocks
+                .iter()
+                .position(|r| r.id.0 + 1 == id)
+                .map_or(0, |k| k as u8 + 1)
+        };
+        let mask = image::GrayImage::from_fn(truth.width, truth.height, |u, v| {
+            let l = truth.labels[(v * truth.width + u) as usize];
+            image::Luma([if l == 0 { 0 } else { label_of(l) }])
+        });
+        // True features for rocks wholly in the frame; a cut rock is measured on its mask.
+        let rocks: Vec<serde_json::Value> = truth
+            .rocks
+            .iter()
+            .enumerate()
+            .filter(|(_, seen)| seen.whole)
+            .filter_map(|(k, seen)| lab.rock(seen.id).map(|rock| (k, rock)))
+            .map(|(k, rock)| {
+                serde_json::json!({
+                    "label": k + 1,
+                    "circularity": rock.features.circularity,
+                    "area_m2": rock.features.size_m2,
+                    "colour": rock.features.colour,
+                })
+            })
+            .collect();
+        rocks_total += truth.rocks.len();
+        whole_total += rocks.len();
+        let write = || -> anyhow::Result<()> {
+            let png = args.out.join(format!("{name}.png"));
+            image::RgbImage::from_raw(frame.width, frame.height, frame.data.clone())
+                .ok_or_else(|| anyhow!("frame of the wrong size"))?
+                .save(&png)
+                .with_context(|| format!("writing {}", png.display()))?;
+            let mask_png = args.out.join(format!("{name}.mask.png"));
+            mask.save(&mask_png)
+                .with_context(|| format!("writing {}", mask_png.display()))?;
+            let json = args.out.join(format!("{name}.rocks.json"));
+            std::fs::write(
+                &json,
+                serde_json::to_string_pretty(&serde_json::json!({ "rocks": rocks }))?,
+            )
+            .with_context(|| format!("writing {}", json.display()))?;
+            Ok(())
+        };
+        write().runtime()?;
+        written += 1;
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    writeln!(
+        std::io::stdout().lock(),
+        "{written} frames of the lab (seed {}) in {}: {rocks_total} rocks, {whole_total} wholly \
+         in frame; {skipped} poses skipped for an obstacle in view",
+        args.seed,
         args.out.display()
     )
     .runtime()?;
