@@ -17,6 +17,7 @@ fn faulty() -> SimConfig {
     sim.faults.dropped_frame_probability = 0.15;
     sim.faults.uv_failure_probability = 0.15;
     sim.faults.localization_jump_probability = 0.02;
+    sim.faults.drive_stall_probability = 0.002;
     sim
 }
 
@@ -109,14 +110,16 @@ fn fifty_seeded_missions_with_faults_never_collide_or_overspend() {
     let sim = faulty();
     let mut ended_early = 0;
     for seed in 0..50 {
-        let policy = [PolicyKind::Random, PolicyKind::Greedy][seed as usize % 2];
+        // Each planner, so that the pruning in MCTS's tree and rollouts is held to it too.
+        let policy = [PolicyKind::Random, PolicyKind::Greedy, PolicyKind::Mcts][seed as usize % 3];
         let (log, collisions) = mission(&sim, &config, policy, 100 + seed);
         check(&log, collisions, config.budget);
         if log.end != MissionEnd::BudgetSpent {
             ended_early += 1;
         }
     }
-    // Recoverable faults (lost frames, a failed lamp, localisation jumps) do not end missions.
+    // Recoverable faults (lost frames, a failed lamp, localisation jumps, short stalls) do not
+    // end missions.
     assert!(ended_early <= 2, "{ended_early} of 50 missions ended early");
 }
 

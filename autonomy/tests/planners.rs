@@ -115,6 +115,17 @@ fn mcts_stops_at_the_time_limit_when_it_comes_first() {
     assert!(mcts.plan(&toy).is_some());
     let done = mcts.stats().iterations;
     assert!(done > 0 && done < usize::MAX);
+    // No iteration limit: the time limit alone ends the search, after many iterations.
+    let mut mcts = MctsPlanner::new(
+        MctsConfig {
+            iterations: 0,
+            time_limit_s: Some(0.02),
+            exploration: 0.1,
+        },
+        1,
+    );
+    assert!(mcts.plan(&toy).is_some());
+    assert!(mcts.stats().iterations > 1, "{:?}", mcts.stats());
 }
 
 #[test]

@@ -76,6 +76,8 @@ pub fn schema_text(name: &str) -> Option<String> {
 pub const IMAGE: &str = "sensor_msgs/msg/Image";
 /// `geometry_msgs/msg/PoseStamped`.
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
+/// `nav_msgs/msg/Odometry` (read, as rovers publish their localisation so).
+pub const ODOMETRY: &str = "nav_msgs/msg/Odometry";
 /// `geometry_msgs/msg/Twist`.
 pub const TWIST: &str = "geometry_msgs/msg/Twist";
 /// `std_msgs/msg/Bool`.
@@ -166,6 +168,25 @@ pub struct PoseStampedMsg {
     pub orientation: [f64; 4],
 }
 
+/// `nav_msgs/msg/Odometry`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OdometryMsg {
+    /// Stamp and the pose's frame (`odom` or `map`).
+    pub header: Header,
+    /// The body frame (`base_link`).
+    pub child_frame_id: String,
+    /// Position x, y, z, metres.
+    pub position: [f64; 3],
+    /// Orientation quaternion x, y, z, w.
+    pub orientation: [f64; 4],
+    /// Row-major 6 x 6 covariance of the pose.
+    pub pose_covariance: [f64; 36],
+    /// Linear x, y, z and angular x, y, z velocity in the body frame.
+    pub twist: [f64; 6],
+    /// Row-major 6 x 6 covariance of the twist.
+    pub twist_covariance: [f64; 36],
+}
+
 /// `geometry_msgs/msg/Twist`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwistMsg {
@@ -203,6 +224,8 @@ pub enum RosMsg {
     Image(ImageMsg),
     /// A pose.
     PoseStamped(PoseStampedMsg),
+    /// Odometry (a pose with covariance and a twist).
+    Odometry(Box<OdometryMsg>),
     /// A velocity command.
     Twist(TwistMsg),
     /// A flag.
@@ -219,6 +242,7 @@ impl RosMsg {
         match self {
             RosMsg::Image(_) => IMAGE,
             RosMsg::PoseStamped(_) => POSE_STAMPED,
+            RosMsg::Odometry(_) => ODOMETRY,
             RosMsg::Twist(_) => TWIST,
             RosMsg::Bool(_) => BOOL,
             RosMsg::String(_) => STRING,
@@ -242,6 +266,15 @@ impl RosMsg {
             RosMsg::PoseStamped(m) => {
                 m.header.write(&mut w);
                 write_pose(&mut w, m.position, m.orientation);
+            }
+            RosMsg::Odometry(m) => {
+                m.header.write(&mut w);
+                w.string(&m.child_frame_id);
+                write_pose(&mut w, m.position, m.orientation);
+                let rest = m.pose_covariance.iter().chain(&m.twist);
+                for v in rest.chain(&m.twist_covariance) {
+                    w.f64(*v);
+                }
             }
             RosMsg::Twist(m) => {
                 for v in m.linear.iter().chain(&m.angular) {
@@ -274,9 +307,17 @@ impl RosMsg {
 
 /// `pkg/msg/Type` for the spellings `pkg/msg/Type` and `pkg/Type`.
 fn normalise_type(name: &str) -> Option<&'static str> {
-    [IMAGE, POSE_STAMPED, TWIST, BOOL, STRING, OCCUPANCY_GRID]
-        .into_iter()
-        .find(|t| *t == name || t.replacen("/msg/", "/", 1) == name)
+    [
+        IMAGE,
+        POSE_STAMPED,
+        ODOMETRY,
+        TWIST,
+        BOOL,
+        STRING,
+        OCCUPANCY_GRID,
+    ]
+    .into_iter()
+    .find(|t| *t == name || t.replacen("/msg/", "/", 1) == name)
 }
 
 fn write_pose(w: &mut CdrWriter, p: [f64; 3], q: [f64; 4]) {
@@ -320,6 +361,32 @@ fn decode_known(kind: &str, data: &[u8]) -> Result<RosMsg, String> {
                 position,
                 orientation,
             })
+        }
+        ODOMETRY => {
+            let header = Header::read(&mut r)?;
+            let child_frame_id = r.string("child_frame_id")?;
+            let (position, orientation) = read_pose(&mut r)?;
+            let mut f64s = |what: &str, out: &mut [f64]| -> Result<(), String> {
+                for v in out.iter_mut() {
+                    *v = r.f64(what)?;
+                }
+                Ok(())
+            };
+            let mut pose_covariance = [0.0; 36];
+            f64s("pose.covariance", &mut pose_covariance)?;
+            let mut twist = [0.0; 6];
+            f64s("twist.twist", &mut twist)?;
+            let mut twist_covariance = [0.0; 36];
+            f64s("twist.covariance", &mut twist_covariance)?;
+            RosMsg::Odometry(Box::new(OdometryMsg {
+                header,
+                child_frame_id,
+                position,
+                orientation,
+                pose_covariance,
+                twist,
+                twist_covariance,
+            }))
         }
         TWIST => RosMsg::Twist(TwistMsg {
             linear: [r.f64("linear.x")?, r.f64("linear.y")?, r.f64("linear.z")?],

@@ -72,10 +72,16 @@ impl LogMessage {
         }
     }
 
-    /// Decodes a pose message: the planar pose (yaw from the quaternion) and its header stamp.
+    /// Decodes a pose message (`PoseStamped` or `Odometry`): the planar pose (yaw from the
+    /// quaternion) and its header stamp.
     pub fn pose(&self) -> Result<(Pose2, f64), DatasetError> {
         match self.decode()? {
             RosMsg::PoseStamped(p) => Ok(planar(&p)),
+            RosMsg::Odometry(o) => Ok(planar(&PoseStampedMsg {
+                header: o.header,
+                position: o.position,
+                orientation: o.orientation,
+            })),
             other => Err(self.error(format!("expected a pose, found {}", other.type_name()))),
         }
     }
@@ -156,36 +162,34 @@ pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetEr
         messages_read: n,
         detail: e.to_string(),
     };
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| corrupt(0, e))?;
+    let stream =
+        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())
+            .map_err(|e| corrupt(0, e))?;
     let mut messages = Vec::new();
     let mut metas: BTreeMap<u16, Arc<BTreeMap<String, String>>> = BTreeMap::new();
     let mut damage = None;
     for item in stream {
         match item {
-            Ok(m) => {
-                let meta = metas
-                    .entry(m.channel.id)
-                    .or_insert_with(|| Arc::new(m.channel.metadata.clone()))
-                    .clone();
-                messages.push(LogMessage {
-                    topic: m.channel.topic.clone(),
-                    schema: m
-                        .channel
-                        .schema
-                        .as_ref()
-                        .map(|s| s.name.clone())
-                        .unwrap_or_default(),
-                    encoding: m.channel.message_encoding.clone(),
-                    sequence: m.sequence,
-                    log_time_ns: m.log_time,
-                    data: m.data.into_owned(),
-                    channel_metadata: meta,
-                });
-            }
+            Ok(m) => messages.push(log_message(&mut metas, m)),
             Err(e) => {
                 damage = Some(corrupt(messages.len(), e));
                 break;
             }
+        }
+    }
+    // Damage before the end of a file whose summary survived (a corrupt chunk, not a cut): read
+    // chunk by chunk through the summary's index, skipping only the damaged chunks.
+    if damage.is_some() {
+        if let Some(mut recovered) = read_by_chunks(path, bytes) {
+            if recovered.damage.is_none() {
+                recovered.damage = damage; // the damage is outside the chunks
+            }
+            if recovered.messages.is_empty() {
+                if let Some(d) = recovered.damage {
+                    return Err(d);
+                }
+            }
+            return Ok(recovered);
         }
     }
     if messages.is_empty() {
@@ -198,6 +202,102 @@ pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetEr
         messages,
         damage,
     })
+}
+
+fn log_message(
+    metas: &mut BTreeMap<u16, Arc<BTreeMap<String, String>>>,
+    m: mcap::Message<'_>,
+) -> LogMessage {
+    let meta = metas
+        .entry(m.channel.id)
+        .or_insert_with(|| Arc::new(m.channel.metadata.clone()))
+        .clone();
+    LogMessage {
+        topic: m.channel.topic.clone(),
+        schema: m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default(),
+        encoding: m.channel.message_encoding.clone(),
+        sequence: m.sequence,
+        log_time_ns: m.log_time,
+        data: m.data.into_owned(),
+        channel_metadata: meta,
+    }
+}
+
+/// The messages of every intact chunk, in file order, when the file has a readable summary
+/// with a chunk index; the first damaged chunk is reported as the damage. `None` when there is
+/// no usable summary.
+fn read_by_chunks(path: &str, bytes: &[u8]) -> Option<LogContents> {
+    let summary = mcap::Summary::read(bytes).ok()??;
+    if summary.chunk_indexes.is_empty() {
+        return None;
+    }
+    let mut chunks = summary.chunk_indexes.clone();
+    chunks.sort_by_key(|c| c.chunk_start_offset);
+    let mut metas = BTreeMap::new();
+    let mut messages = Vec::new();
+    let (mut bad, mut first_error) = (0usize, None);
+    for index in &chunks {
+        let before = messages.len();
+        if let Some(detail) = chunk_crc_mismatch(bytes, index) {
+            bad += 1;
+            first_error.get_or_insert((before, detail));
+            continue;
+        }
+        let result = summary.stream_chunk(bytes, index).and_then(|iter| {
+            let mut chunk = Vec::new();
+            for m in iter {
+                chunk.push(log_message(&mut metas, m?));
+            }
+            Ok(chunk)
+        });
+        match result {
+            Ok(chunk) => messages.extend(chunk),
+            Err(e) => {
+                bad += 1;
+                first_error.get_or_insert((before, e.to_string()));
+            }
+        }
+    }
+    let damage = first_error.map(|(n, detail)| DatasetError::Corrupt {
+        path: path.to_string(),
+        messages_read: n,
+        detail: format!(
+            "{detail}; {bad} of {} chunks damaged and skipped, the rest read",
+            chunks.len()
+        ),
+    });
+    Some(LogContents {
+        path: path.to_string(),
+        messages,
+        damage,
+    })
+}
+
+/// A description of the damage when an uncompressed chunk's CRC does not match its records
+/// (`Summary::stream_chunk` does not check it; a compressed chunk's damage shows when it is
+/// decompressed).
+fn chunk_crc_mismatch(bytes: &[u8], index: &mcap::records::ChunkIndex) -> Option<String> {
+    let start = usize::try_from(index.chunk_start_offset).ok()? + 9; // opcode and length
+    let end = usize::try_from(index.chunk_start_offset + index.chunk_length).ok()?;
+    let record = mcap::parse_record(mcap::records::op::CHUNK, bytes.get(start..end)?).ok()?;
+    let mcap::records::Record::Chunk { header, data } = record else {
+        return None;
+    };
+    let crc = crc32fast::hash(&data);
+    (header.compression.is_empty()
+        && header.uncompressed_crc != 0
+        && crc != header.uncompressed_crc)
+        .then(|| {
+            format!(
+                "the chunk at byte {} fails its CRC (saved {:08x}, computed {crc:08x})",
+                index.chunk_start_offset, header.uncompressed_crc
+            )
+        })
 }
 
 /// One topic of a log.

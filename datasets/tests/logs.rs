@@ -152,6 +152,44 @@ fn a_truncated_log_reads_up_to_its_break() {
 }
 
 #[test]
+fn a_corrupt_chunk_is_skipped_and_the_rest_of_the_log_is_read() {
+    let path = temp_file("corrupt.mcap");
+    let options = RecorderOptions {
+        flush_interval_s: 0.5,
+        ..RecorderOptions::default()
+    };
+    record_session(&path, options, 12);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let full = read_log_bytes("full", &bytes).unwrap();
+    assert!(full.damage.is_none());
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut chunks = summary.chunk_indexes.clone();
+    chunks.sort_by_key(|c| c.chunk_start_offset);
+    assert!(chunks.len() >= 3, "{} chunks", chunks.len());
+    // Scramble the middle of a chunk in the middle of the file.
+    let victim = &chunks[chunks.len() / 2];
+    let at = (victim.chunk_start_offset + victim.chunk_length / 2) as usize;
+    for b in &mut bytes[at..at + 64] {
+        *b = !*b;
+    }
+    let part = read_log_bytes("corrupt.mcap", &bytes).unwrap();
+    let damage = part.damage.as_ref().expect("the damage went unnoticed");
+    assert!(damage.to_string().contains("corrupt.mcap"), "{damage}");
+    assert!(part.messages.len() < full.messages.len());
+    // The messages after the damaged chunk are read, the same as in the whole log.
+    let key = |m: &datasets::LogMessage| (m.topic.clone(), m.sequence, m.data.clone());
+    let last = full.messages.last().unwrap();
+    assert!(
+        part.messages.iter().any(|m| key(m) == key(last)),
+        "the log's last message was lost with the damaged chunk"
+    );
+    for m in &part.messages {
+        assert!(full.messages.iter().any(|f| key(f) == key(m)));
+    }
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
 fn a_missing_log_is_an_error_naming_it() {
     let err = read_log(std::path::Path::new("/nonexistent/run.mcap")).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/run.mcap"), "{err}");

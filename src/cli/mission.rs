@@ -277,19 +277,21 @@ pub(super) fn run_recorded<R: hal::Rover>(
 }
 
 /// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
+/// A lab or mission that cannot be built is bad input (exit code 2); a failure while running,
+/// such as a recording that cannot be written, is exit code 1.
 fn fly(
     file: &MissionFile,
     policy: PolicyKind,
     lab_seed: u64,
     trial_seed: u64,
     record: Option<&Path>,
-) -> anyhow::Result<Outcome> {
+) -> Result<Outcome, Failure> {
     let Prepared {
         lab,
         setup,
         start,
         truth,
-    } = prepare(file, lab_seed, trial_seed)?;
+    } = prepare(file, lab_seed, trial_seed).input()?;
     let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(trial_seed, &[22]));
     let arena = lab.arena_m();
     let (lab, log, recording) = run_recorded(
@@ -300,7 +302,8 @@ fn fly(
         record,
         arena,
         &mut |_, _| {},
-    )?;
+    )
+    .runtime()?;
     Ok(Outcome {
         recognition: recognition(&log, &truth),
         collisions: lab.collisions(),
@@ -389,7 +392,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         .runtime()?;
     let wall = Instant::now();
     let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
-    let outcome = fly(&file, policy, args.seed, args.seed, record.as_deref()).input()?;
+    let outcome = fly(&file, policy, args.seed, args.seed, record.as_deref())?;
     let wall_s = wall.elapsed().as_secs_f64();
     let log = &outcome.log;
     let cameras = log
@@ -535,9 +538,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     }
     let file = load(args.config.as_deref()).input()?;
     // Fail on a bad lab or mission before the trials start.
-    fly(&file, policies[0], args.seed, 0, None)
-        .map(|_| ())
-        .input()?;
+    fly(&file, policies[0], args.seed, 0, None)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))
         .runtime()?;
@@ -549,7 +550,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let jobs: Vec<(usize, PolicyKind)> = (0..args.trials)
         .flat_map(|t| policies.iter().map(move |&p| (t, p)))
         .collect();
-    let results: Vec<(usize, PolicyKind, anyhow::Result<Outcome>)> = pool.install(|| {
+    let results: Vec<(usize, PolicyKind, Result<Outcome, Failure>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(t, p)| {
                 let r = fly(
@@ -567,7 +568,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     let mut rows = Vec::new();
     for (t, p, r) in results {
-        let o = r.runtime()?;
+        let o = r?;
         rows.push((
             t,
             p,

@@ -31,6 +31,11 @@ pub struct MissionConfig {
     pub capture_attempts: u32,
     /// Consecutive actions without a usable observation after which the mission stops.
     pub max_failed_actions: u32,
+    /// Times a drive that failed with a device fault (a stalled drive) is retried, after
+    /// stopping and waiting `drive_retry_wait_s`, before the fault ends the mission.
+    pub drive_retries: u32,
+    /// How long to wait before retrying a faulted drive, seconds on the rover's clock.
+    pub drive_retry_wait_s: f64,
     /// The spatial kernel of the belief.
     pub kernel: KernelConfig,
     /// Observations sampled per action by Greedy.
@@ -57,6 +62,8 @@ impl Default for MissionConfig {
             association_radius_m: 0.03,
             capture_attempts: 3,
             max_failed_actions: 3,
+            drive_retries: 2,
+            drive_retry_wait_s: 1.0,
             kernel: KernelConfig::default(),
             greedy_samples: 20,
             mcts: MctsConfig {

@@ -291,6 +291,36 @@ fn capture<R: Rover + ?Sized>(rover: &mut R, uv: bool, attempts: u32) -> Result<
     }))
 }
 
+/// Drives to `goal`. A drive that fails with a device fault (a stall) is stopped, waited out
+/// for `drive_retry_wait_s` and retried, up to `drive_retries` times; other failures (lost
+/// localisation, a timeout, a disconnected device) and the last fault are returned.
+fn drive<R: Rover + ?Sized>(
+    rover: &mut R,
+    goal: Pose2,
+    config: &MissionConfig,
+) -> Result<(), control::ControlError> {
+    let wait_s = if config.drive_retry_wait_s.is_finite() {
+        config.drive_retry_wait_s.max(0.0)
+    } else {
+        0.0
+    };
+    let mut retries = 0;
+    loop {
+        match control::drive_to(rover, goal, &config.drive) {
+            Ok(_) => return Ok(()),
+            Err(control::ControlError::Hal(HalError::Fault { what, detail }))
+                if retries < config.drive_retries =>
+            {
+                retries += 1;
+                tracing::warn!("{what}: {detail}; retrying the drive in {wait_s:.1} s");
+                let _ = rover.stop();
+                rover.wait(wait_s)?;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
 /// True for failures the mission can carry on after (a lost frame, a failed lamp).
 fn recoverable(e: &HalError) -> bool {
     matches!(
@@ -478,7 +508,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         );
     };
     let t = Instant::now();
-    if let Err(e) = control::drive_to(rover, setup.world_pose(start), &setup.config.drive) {
+    if let Err(e) = drive(rover, setup.world_pose(start), &setup.config) {
         timings.drive_s += t.elapsed().as_secs_f64();
         let end = MissionEnd::HalFailure(format!("driving to the start pose: {e}"));
         return finish(
@@ -513,7 +543,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         };
         let next = action.motion.apply(lattice);
         let t = Instant::now();
-        let drove = control::drive_to(rover, setup.world_pose(next), &setup.config.drive);
+        let drove = drive(rover, setup.world_pose(next), &setup.config);
         timings.drive_s += t.elapsed().as_secs_f64();
         if let Err(e) = drove {
             break MissionEnd::HalFailure(format!("driving to {next:?}: {e}"));

@@ -19,7 +19,8 @@ use super::{InfoDomain, PlanRng, Planner};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MctsConfig {
-    /// Iterations per decision (the paper uses 100 in simulation, 50 on the rover).
+    /// Iterations per decision (the paper uses 100 in simulation, 50 on the rover); 0 for no
+    /// iteration limit, with a time limit.
     pub iterations: usize,
     /// Wall-clock limit per decision in seconds; the search stops at whichever limit comes first.
     pub time_limit_s: Option<f64>,
@@ -107,7 +108,11 @@ impl<D: InfoDomain> Planner<D> for MctsPlanner {
         let mut path: Vec<u32> = Vec::new();
         let mut actions = Vec::new();
         let mut iterations = 0;
-        while iterations < self.config.iterations.max(1) {
+        let limit = match (self.config.iterations, deadline) {
+            (0, Some(_)) => usize::MAX,
+            (n, _) => n.max(1),
+        };
+        while iterations < limit {
             if deadline.is_some_and(|d| Instant::now() >= d) && iterations > 0 {
                 break;
             }
