@@ -80,6 +80,10 @@ struct LogWriter {
     last_flush_wall: Instant,
     last_flush_rover_s: f64,
     stats: RecordingStats,
+    /// Messages on disk at the last flush.
+    flushed_messages: u64,
+    /// The stamp of the last message written, rover seconds.
+    last_stamp_s: f64,
 }
 
 impl LogWriter {
@@ -146,15 +150,22 @@ impl LogWriter {
         self.channels
             .insert(topic.to_string(), (id, seq.wrapping_add(1)));
         self.stats.messages += 1;
+        self.last_stamp_s = stamp_s;
         let rover_due = stamp_s - self.last_flush_rover_s >= self.options.flush_interval_s;
         let wall_due =
             self.last_flush_wall.elapsed().as_secs_f64() >= self.options.flush_interval_s;
         if rover_due || wall_due {
-            self.writer.flush().map_err(|e| self.err(e))?;
-            self.stats.flushes += 1;
-            self.last_flush_wall = Instant::now();
-            self.last_flush_rover_s = stamp_s;
+            self.flush(stamp_s)?;
         }
+        Ok(())
+    }
+
+    fn flush(&mut self, stamp_s: f64) -> Result<(), DatasetError> {
+        self.writer.flush().map_err(|e| self.err(e))?;
+        self.stats.flushes += 1;
+        self.flushed_messages = self.stats.messages;
+        self.last_flush_wall = Instant::now();
+        self.last_flush_rover_s = stamp_s;
         Ok(())
     }
 }
@@ -197,6 +208,8 @@ impl<R: ArmCamera + Clock> Recorder<R> {
                 camera,
                 last_flush_wall: Instant::now(),
                 last_flush_rover_s: start_s,
+                flushed_messages: 0,
+                last_stamp_s: start_s,
                 stats: RecordingStats::default(),
             }),
             inner,
@@ -318,6 +331,21 @@ impl<R> Recorder<R> {
             stamp_s,
             RosMsg::String(json.to_string()),
         );
+        self.error.clone().map_or(Ok(()), Err)
+    }
+
+    /// Writes what is recorded so far to disk (ends the current chunk), if anything is new:
+    /// before a pause in the recording, such as planning, so that a crash in it loses nothing.
+    pub fn flush(&mut self) -> Result<(), DatasetError> {
+        if let Some(log) = self.log.as_mut() {
+            if log.stats.messages > log.flushed_messages {
+                if let Err(e) = log.flush(log.last_stamp_s) {
+                    tracing::warn!("recording stopped: {e}");
+                    self.error = Some(e);
+                    self.log = None;
+                }
+            }
+        }
         self.error.clone().map_or(Ok(()), Err)
     }
 

@@ -190,6 +190,33 @@ fn a_corrupt_chunk_is_skipped_and_the_rest_of_the_log_is_read() {
 }
 
 #[test]
+fn after_a_flush_everything_recorded_is_on_disk_while_recording_goes_on() {
+    let path = temp_file("flushed.mcap");
+    let lab = MarsLab::new(SimConfig::default(), 3).unwrap();
+    // No periodic flush within this test's span: only the explicit one.
+    let options = RecorderOptions {
+        flush_interval_s: 1e9,
+        ..RecorderOptions::default()
+    };
+    let mut rover = Recorder::create(&path, lab, options).unwrap();
+    rover.pose().unwrap();
+    rover.capture().unwrap();
+    rover.pose().unwrap();
+    let on_disk = |path: &std::path::Path| {
+        let bytes = std::fs::read(path).unwrap();
+        read_log_bytes("open", &bytes).map_or(0, |c| c.messages.len())
+    };
+    assert_eq!(on_disk(&path), 0, "written before any flush");
+    rover.flush().unwrap();
+    assert_eq!(on_disk(&path), 3, "a flush left messages in memory");
+    // A flush with nothing new writes nothing and is not an error.
+    rover.flush().unwrap();
+    let (_, stats) = rover.finish();
+    assert_eq!(stats.unwrap().messages, 3);
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
 fn a_missing_log_is_an_error_naming_it() {
     let err = read_log(std::path::Path::new("/nonexistent/run.mcap")).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/run.mcap"), "{err}");

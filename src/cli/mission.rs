@@ -269,6 +269,8 @@ pub(super) fn run_recorded<R: hal::Rover>(
                 let _ = rover.log_belief(now, &name, w, h, cell, layer);
             }
             publish(rover.inner_mut(), &layers);
+            // On disk before the next decision: a crash while planning loses nothing.
+            let _ = rover.flush();
             index += 1;
         },
     );
