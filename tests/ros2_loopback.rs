@@ -181,7 +181,7 @@ fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_e
     let file = dir.join("rover.toml");
     std::fs::write(
         &file,
-        "[ros2]\nlamp = \"service\"\n\n[sim.faults]\nuv_failure_probability = 1.0\n",
+        "[ros2]\nlamp = \"service\"\nlamp_timeout_s = 20.0\n\n[sim.faults]\nuv_failure_probability = 1.0\n",
     )
     .unwrap();
     let bridge = Command::new(exe)

@@ -243,6 +243,22 @@ fn read_by_chunks(path: &str, bytes: &[u8]) -> Option<LogContents> {
     let (mut bad, mut first_error) = (0usize, None);
     for index in &chunks {
         let before = messages.len();
+        // The index itself may be damaged: a chunk must lie inside the file.
+        let inside = index
+            .chunk_start_offset
+            .checked_add(index.chunk_length)
+            .is_some_and(|end| index.chunk_length >= 9 && end <= bytes.len() as u64);
+        if !inside {
+            bad += 1;
+            first_error.get_or_insert((
+                before,
+                format!(
+                    "a chunk index points outside the file (offset {}, length {})",
+                    index.chunk_start_offset, index.chunk_length
+                ),
+            ));
+            continue;
+        }
         if let Some(detail) = chunk_crc_mismatch(bytes, index) {
             bad += 1;
             first_error.get_or_insert((before, detail));
@@ -278,12 +294,14 @@ fn read_by_chunks(path: &str, bytes: &[u8]) -> Option<LogContents> {
     })
 }
 
-/// A description of the damage when an uncompressed chunk's CRC does not match its records
-/// (`Summary::stream_chunk` does not check it; a compressed chunk's damage shows when it is
-/// decompressed).
+/// A description of the damage when an uncompressed chunk's CRC does not match its records,
+/// checked before its records are parsed (a compressed chunk's damage shows when it is
+/// decompressed). `index` lies inside `bytes`.
 fn chunk_crc_mismatch(bytes: &[u8], index: &mcap::records::ChunkIndex) -> Option<String> {
-    let start = usize::try_from(index.chunk_start_offset).ok()? + 9; // opcode and length
-    let end = usize::try_from(index.chunk_start_offset + index.chunk_length).ok()?;
+    let start = usize::try_from(index.chunk_start_offset)
+        .ok()?
+        .checked_add(9)?; // opcode, length
+    let end = usize::try_from(index.chunk_start_offset.checked_add(index.chunk_length)?).ok()?;
     let record = mcap::parse_record(mcap::records::op::CHUNK, bytes.get(start..end)?).ok()?;
     let mcap::records::Record::Chunk { header, data } = record else {
         return None;

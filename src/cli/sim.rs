@@ -211,7 +211,7 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
     let (mut rocks_total, mut whole_total) = (0usize, 0usize);
     while written < args.frames {
         tries += 1;
-        if tries > 200 * args.frames {
+        if tries > args.frames.saturating_mul(200) {
             return Err(anyhow!(
                 "found only {written} of {} poses where the rover fits and the camera sees no \
                  obstacle in {tries} tries",

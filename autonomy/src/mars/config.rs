@@ -127,6 +127,14 @@ impl MarsConfig {
         if !(self.mcts.exploration.is_finite() && self.mcts.exploration >= 0.0) {
             return bad("mcts.exploration", "must be finite and non-negative");
         }
+        if let Some(t) = self.mcts.time_limit_s {
+            if !(t.is_finite() && t > 0.0 && t <= 86_400.0) {
+                return bad(
+                    "mcts.time_limit_s",
+                    "must be a positive number of seconds, at most a day",
+                );
+            }
+        }
         if self.mcts.iterations == 0 && self.mcts.time_limit_s.is_none() {
             return bad(
                 "mcts.iterations",
@@ -138,5 +146,24 @@ impl MarsConfig {
             reason: e.to_string(),
         })?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_search_limits_are_checked_and_a_time_limit_alone_is_enough() {
+        let mut c = MarsConfig::default();
+        assert!(c.validate().is_ok());
+        c.mcts.iterations = 0;
+        assert_eq!(c.validate().unwrap_err().key, "mcts.iterations");
+        c.mcts.time_limit_s = Some(0.5);
+        assert!(c.validate().is_ok());
+        for bad in [f64::NAN, -1.0, 0.0, f64::INFINITY, 1e20] {
+            c.mcts.time_limit_s = Some(bad);
+            assert_eq!(c.validate().unwrap_err().key, "mcts.time_limit_s", "{bad}");
+        }
     }
 }

@@ -63,7 +63,7 @@ impl Default for MissionConfig {
             capture_attempts: 3,
             max_failed_actions: 3,
             drive_retries: 2,
-            drive_retry_wait_s: 1.0,
+            drive_retry_wait_s: 1.5,
             kernel: KernelConfig::default(),
             greedy_samples: 20,
             mcts: MctsConfig {

@@ -268,8 +268,12 @@ fn capture<R: Rover + ?Sized>(rover: &mut R, uv: bool, attempts: u32) -> Result<
     for _ in 0..attempts.max(1) {
         match rover.capture() {
             Ok(frame) => {
+                // The frame is good whatever the lamp does next: a failed switch-off is
+                // logged, and the next capture switches the lamp to what it needs anyway.
                 if uv {
-                    rover.set_uv(false)?;
+                    if let Err(e) = rover.set_uv(false) {
+                        tracing::warn!("switching the UV lamp off after a reading: {e}");
+                    }
                 }
                 return Ok(frame);
             }

@@ -124,6 +124,14 @@ impl MvpConfig {
         if !(self.alpha0.is_finite() && self.alpha0 > 0.0) {
             return bad("alpha0", "must be positive");
         }
+        if let Some(t) = self.mcts.time_limit_s {
+            if !(t.is_finite() && t > 0.0 && t <= 86_400.0) {
+                return bad(
+                    "mcts.time_limit_s",
+                    "must be a positive number of seconds, at most a day",
+                );
+            }
+        }
         if self.mcts.iterations == 0 && self.mcts.time_limit_s.is_none() {
             return bad(
                 "mcts.iterations",

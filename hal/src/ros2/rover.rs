@@ -53,6 +53,8 @@ pub struct Ros2Rover {
     beliefs: Vec<(String, Publisher<OccupancyGrid>)>,
     latest_pose: Option<(Pose2, Instant)>,
     lamp_switched: Option<Instant>,
+    /// The lamp service has answered at least once (discovery is done).
+    lamp_answered: bool,
     start: Instant,
     drive: Arc<Mutex<DriveState>>,
     stop_watchdog: Arc<AtomicBool>,
@@ -125,6 +127,7 @@ impl Ros2Rover {
             beliefs: Vec::new(),
             latest_pose: None,
             lamp_switched: None,
+            lamp_answered: false,
             start: Instant::now(),
             drive,
             stop_watchdog,
@@ -268,15 +271,20 @@ impl UvLamp for Ros2Rover {
             }
             LampSwitch::Service(client) => client,
         };
-        // A request sent before discovery matched the server is lost, so it is repeated until
-        // an answer to any of them comes (switching twice to the same state is harmless).
+        // A request sent before discovery matched the server is lost, so until the server has
+        // answered once, the request is repeated until an answer to any copy comes; after that
+        // the topics are matched and reliable, and one request per switch is sent.
         let timeout = Duration::from_secs_f64(self.config.lamp_timeout_s);
         let resend = (timeout / 8).max(Duration::from_millis(50));
+        let repeat = !self.lamp_answered;
         let started = Instant::now();
         let mut sent = Vec::new();
         let mut last_sent: Option<Instant> = None;
-        while started.elapsed() < timeout {
-            if last_sent.is_none_or(|t| t.elapsed() >= resend) {
+        let answer = loop {
+            if started.elapsed() >= timeout {
+                break None;
+            }
+            if last_sent.is_none() || (repeat && last_sent.is_some_and(|t| t.elapsed() >= resend)) {
                 sent.push(
                     client
                         .send_request(SetBoolRequest { data: on })
@@ -284,21 +292,12 @@ impl UvLamp for Ros2Rover {
                 );
                 last_sent = Some(Instant::now());
             }
+            let mut reply = None;
             loop {
                 match client.receive_response() {
-                    Ok(Some((id, reply))) if sent.contains(&id) => {
-                        return if reply.success {
-                            Ok(())
-                        } else {
-                            Err(HalError::Fault {
-                                what: format!("uv lamp ({name})"),
-                                detail: format!(
-                                    "switching {} was refused: {}",
-                                    if on { "on" } else { "off" },
-                                    reply.message
-                                ),
-                            })
-                        };
+                    Ok(Some((id, r))) if sent.contains(&id) => {
+                        reply = Some(r);
+                        break;
                     }
                     // Another client's answer, or one to a request of an earlier switch.
                     Ok(Some(_)) => {}
@@ -309,12 +308,32 @@ impl UvLamp for Ros2Rover {
                     }
                 }
             }
+            if reply.is_some() {
+                break reply;
+            }
             std::thread::sleep(Duration::from_millis(2));
+        };
+        let Some(reply) = answer else {
+            return Err(HalError::Timeout {
+                what: format!("{name} (std_srvs/srv/SetBool)"),
+                after_s: self.config.lamp_timeout_s,
+            });
+        };
+        self.lamp_answered = true;
+        // The lamp switched (or not) when the server answered: the settling starts now.
+        self.lamp_switched = Some(Instant::now());
+        if reply.success {
+            Ok(())
+        } else {
+            Err(HalError::Fault {
+                what: format!("uv lamp ({})", self.config.topics.uv_lamp),
+                detail: format!(
+                    "switching {} was refused: {}",
+                    if on { "on" } else { "off" },
+                    reply.message
+                ),
+            })
         }
-        Err(HalError::Timeout {
-            what: format!("{name} (std_srvs/srv/SetBool)"),
-            after_s: self.config.lamp_timeout_s,
-        })
     }
 }
 
