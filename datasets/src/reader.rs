@@ -154,8 +154,9 @@ pub fn read_log(path: &Path) -> Result<LogContents, DatasetError> {
 }
 
 /// Reads every message of an MCAP file held in memory. A file that is not MCAP at all (or has no
-/// readable message before its damage) is an error; a file damaged later returns the messages
-/// before the damage and the damage in [`LogContents::damage`].
+/// readable message) is an error; a damaged file returns the messages it could read (those
+/// before a cut, or every intact chunk when its summary survived) and the first damage in
+/// [`LogContents::damage`].
 pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetError> {
     let corrupt = |n: usize, e: mcap::McapError| DatasetError::Corrupt {
         path: path.to_string(),
@@ -179,29 +180,19 @@ pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetEr
     }
     // Damage before the end of a file whose summary survived (a corrupt chunk, not a cut): read
     // chunk by chunk through the summary's index, skipping only the damaged chunks.
-    if damage.is_some() {
-        if let Some(mut recovered) = read_by_chunks(path, bytes) {
-            if recovered.damage.is_none() {
-                recovered.damage = damage; // the damage is outside the chunks
-            }
-            if recovered.messages.is_empty() {
-                if let Some(d) = recovered.damage {
-                    return Err(d);
-                }
-            }
-            return Ok(recovered);
-        }
-    }
-    if messages.is_empty() {
-        if let Some(d) = damage {
-            return Err(d);
-        }
-    }
-    Ok(LogContents {
+    let recovered = damage.as_ref().and_then(|_| read_by_chunks(path, bytes));
+    let mut contents = recovered.unwrap_or(LogContents {
         path: path.to_string(),
         messages,
-        damage,
-    })
+        damage: None,
+    });
+    if contents.damage.is_none() {
+        contents.damage = damage; // the stream's damage, outside any chunk the index reads
+    }
+    match contents.damage {
+        Some(d) if contents.messages.is_empty() => Err(d),
+        _ => Ok(contents),
+    }
 }
 
 fn log_message(

@@ -241,10 +241,15 @@ impl<R> Recorder<R> {
         };
         let topic = topic(&log.options.topics);
         if let Err(e) = log.write(&topic, stamp_s, &msg) {
-            tracing::warn!("recording stopped: {e}");
-            self.error = Some(e);
-            self.log = None;
+            self.stop(e);
         }
+    }
+
+    /// A write failed: the recording stops (what is on disk stays), the rover goes on.
+    fn stop(&mut self, e: DatasetError) {
+        tracing::warn!("recording stopped: {e}");
+        self.error = Some(e);
+        self.log = None;
     }
 
     fn frame_id(&self) -> String {
@@ -340,9 +345,7 @@ impl<R> Recorder<R> {
         if let Some(log) = self.log.as_mut() {
             if log.stats.messages > log.flushed_messages {
                 if let Err(e) = log.flush(log.last_stamp_s) {
-                    tracing::warn!("recording stopped: {e}");
-                    self.error = Some(e);
-                    self.log = None;
+                    self.stop(e);
                 }
             }
         }

@@ -249,16 +249,16 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
             .runtime();
         }
         let name = format!("sim{written:03}");
-        let label_of = |id: u32| {
-            truth
-                .rocks
-                .iter()
-                .position(|r| r.id.0 + 1 == id)
-                .map_or(0, |k| k as u8 + 1)
-        };
+        // Frame labels are rock id + 1; the mask numbers the frame's rocks 1, 2, ...
+        let label_of: std::collections::HashMap<u32, u8> = truth
+            .rocks
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (r.id.0 + 1, k as u8 + 1))
+            .collect();
         let mask = image::GrayImage::from_fn(truth.width, truth.height, |u, v| {
             let l = truth.labels[(v * truth.width + u) as usize];
-            image::Luma([if l == 0 { 0 } else { label_of(l) }])
+            image::Luma([label_of.get(&l).copied().unwrap_or(0)])
         });
         // True features for rocks wholly in the frame; a cut rock is measured on its mask.
         let rocks: Vec<serde_json::Value> = truth
