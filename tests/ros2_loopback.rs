@@ -27,6 +27,38 @@ fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// `continuum sim-bridge` and `continuum rover` (seed 1) on `domain`, each with `extra`
+/// arguments: the rover's output and the bridge's, once the rover has ended.
+fn bridge_and_rover(
+    domain: &str,
+    bridge_extra: &[&str],
+    rover_extra: &[&str],
+) -> (std::process::Output, std::process::Output) {
+    let exe = env!("CARGO_BIN_EXE_continuum");
+    let mut bridge = Command::new(exe)
+        .args([
+            "sim-bridge",
+            "--seed",
+            "1",
+            "--domain-id",
+            domain,
+            "--duration",
+            "90",
+        ])
+        .args(bridge_extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rover = Command::new(exe)
+        .args(["rover", "--seed", "1", "--domain-id", domain])
+        .args(rover_extra)
+        .output()
+        .unwrap();
+    let _ = bridge.kill();
+    (rover, bridge.wait_with_output().unwrap())
+}
+
 #[test]
 fn a_mission_across_two_processes_over_dds_matches_the_in_process_one() {
     let dir = temp_dir("loop");
@@ -46,36 +78,8 @@ fn a_mission_across_two_processes_over_dds_matches_the_in_process_one() {
         .status()
         .unwrap();
     assert!(status.success());
-    let bridge = Command::new(exe)
-        .args([
-            "sim-bridge",
-            "--seed",
-            "1",
-            "--domain-id",
-            &domain,
-            "--duration",
-            "90",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     let remote = dir.join("remote");
-    let rover = Command::new(exe)
-        .args([
-            "rover",
-            "--seed",
-            "1",
-            "--domain-id",
-            &domain,
-            "--out",
-            remote.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let mut bridge = bridge;
-    let _ = bridge.kill();
-    let bridge_out = bridge.wait_with_output().unwrap();
+    let (rover, bridge_out) = bridge_and_rover(&domain, &[], &["--out", remote.to_str().unwrap()]);
     assert!(
         rover.status.success(),
         "rover: {}\nbridge: {}",
@@ -176,7 +180,6 @@ fn the_example_rover_file_parses_and_a_missing_rover_is_a_clear_error() {
 fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_ends_clearly() {
     let dir = temp_dir("service");
     let domain = (110 + std::process::id() % 50).to_string();
-    let exe = env!("CARGO_BIN_EXE_continuum");
     // The bridge's lamp never lights: each switch-on is answered `success: false`.
     let file = dir.join("rover.toml");
     std::fs::write(
@@ -184,34 +187,19 @@ fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_e
         "[ros2]\nlamp = \"service\"\nlamp_timeout_s = 20.0\n\n[sim.faults]\nuv_failure_probability = 1.0\n",
     )
     .unwrap();
-    let bridge = Command::new(exe)
-        .args(["sim-bridge", "--seed", "1", "--domain-id", &domain])
-        .args(["--duration", "90", "--config", file.to_str().unwrap()])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     let out = dir.join("out");
-    let rover = Command::new(exe)
-        .args([
-            "rover",
-            "--seed",
-            "1",
-            "--domain-id",
-            &domain,
+    let config = file.to_str().unwrap();
+    let (rover, bridge_out) = bridge_and_rover(
+        &domain,
+        &["--config", config],
+        &[
             "--no-record",
-        ])
-        .args([
             "--config",
-            file.to_str().unwrap(),
+            config,
             "--out",
             out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let mut bridge = bridge;
-    let _ = bridge.kill();
-    let bridge_out = bridge.wait_with_output().unwrap();
+        ],
+    );
     // The executive carries on after a refused switch, and three actions in a row without an
     // observation end the mission as a hardware failure: exit code 1, results written.
     let stderr = String::from_utf8_lossy(&rover.stderr);

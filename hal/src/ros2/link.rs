@@ -119,49 +119,54 @@ impl Link {
 }
 
 impl Link {
-    fn service_name(name: &str) -> Result<Name, HalError> {
+    /// A service endpoint (a client or a server, by `create`) with reliable requests and
+    /// replies, as ROS 2's service defaults.
+    fn service<T>(
+        &mut self,
+        name: &str,
+        (package, type_name): (&str, &str),
+        create: impl FnOnce(
+            &mut Node,
+            &Name,
+            &ServiceTypeName,
+            QosProfile,
+        ) -> Result<T, ros2_client::CreateError>,
+    ) -> Result<T, HalError> {
         let (ns, base) = split(name);
-        Name::new(&ns, &base).map_err(|e| disconnected(name, format!("not a service name: {e:?}")))
+        let service = Name::new(&ns, &base)
+            .map_err(|e| disconnected(name, format!("not a service name: {e:?}")))?;
+        let qos = self.qos(true);
+        create(
+            &mut self.node,
+            &service,
+            &ServiceTypeName::new(package, type_name),
+            qos,
+        )
+        .map_err(|e| disconnected(name, format!("{e:?}")))
     }
 
-    /// A service client (requests and replies reliable, as ROS 2's service defaults).
+    /// A service client.
     pub(crate) fn client<Req: Message + Clone + 'static, Resp: Message + 'static>(
         &mut self,
         name: &str,
-        (package, type_name): (&str, &str),
+        ty: (&str, &str),
         mapping: ros2_client::ServiceMapping,
     ) -> Result<Client<Req, Resp>, HalError> {
-        let service = Self::service_name(name)?;
-        let qos = self.qos(true);
-        self.node
-            .create_client(
-                mapping,
-                &service,
-                &ServiceTypeName::new(package, type_name),
-                qos.clone(),
-                qos,
-            )
-            .map_err(|e| disconnected(name, format!("{e:?}")))
+        self.service(name, ty, |node, service, ty, qos| {
+            node.create_client(mapping, service, ty, qos.clone(), qos)
+        })
     }
 
-    /// A service server (see [`Link::client`]).
+    /// A service server.
     pub(crate) fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
         &mut self,
         name: &str,
-        (package, type_name): (&str, &str),
+        ty: (&str, &str),
         mapping: ros2_client::ServiceMapping,
     ) -> Result<Server<Req, Resp>, HalError> {
-        let service = Self::service_name(name)?;
-        let qos = self.qos(true);
-        self.node
-            .create_server(
-                mapping,
-                &service,
-                &ServiceTypeName::new(package, type_name),
-                qos.clone(),
-                qos,
-            )
-            .map_err(|e| disconnected(name, format!("{e:?}")))
+        self.service(name, ty, |node, service, ty, qos| {
+            node.create_server(mapping, service, ty, qos.clone(), qos)
+        })
     }
 }
 
