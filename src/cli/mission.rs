@@ -107,10 +107,9 @@ struct Outcome {
     recording: RecordingOutcome,
 }
 
-/// The JSON text of one decision, as recorded on the decision topic.
-fn decision_json(step: &StepRecord, index: usize) -> String {
+/// One action of a mission as JSON, as summaries list it.
+pub(super) fn step_json(step: &StepRecord) -> serde_json::Value {
     serde_json::json!({
-        "step": index,
         "motion": step.action.motion.name(),
         "sensor": match step.action.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
         "pose": [step.observed_from.x_m, step.observed_from.y_m, step.observed_from.theta_rad],
@@ -119,7 +118,13 @@ fn decision_json(step: &StepRecord, index: usize) -> String {
         "remaining": step.remaining,
         "note": step.note,
     })
-    .to_string()
+}
+
+/// The JSON text of one decision, as recorded on the decision topic: its step, numbered.
+fn decision_json(step: &StepRecord, index: usize) -> String {
+    let mut doc = step_json(step);
+    doc["step"] = serde_json::json!(index);
+    doc.to_string()
 }
 
 /// One belief map per location type: `P(L = k)` in percent, row-major from the map origin.
@@ -430,15 +435,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
             "wall": wall_s, "planning": t.planning_s, "perception": t.perception_s,
             "drive": t.drive_s, "capture": t.capture_s, "rover_clock": t.rover_s,
         },
-        "steps": log.steps.iter().map(|s| serde_json::json!({
-            "motion": s.action.motion.name(),
-            "sensor": match s.action.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
-            "pose": [s.observed_from.x_m, s.observed_from.y_m, s.observed_from.theta_rad],
-            "rocks": s.rocks,
-            "uv_level": s.uv_level,
-            "remaining": s.remaining,
-            "note": s.note,
-        })).collect::<Vec<_>>(),
+        "steps": log.steps.iter().map(step_json).collect::<Vec<_>>(),
     });
     let summary_path = args.out.join("summary.json");
     std::fs::write(&summary_path, serde_json::to_string_pretty(&doc).runtime()?)

@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
 
 use super::mission::{
-    end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, MissionFile,
-    Prepared,
+    end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, step_json,
+    MissionFile, Prepared,
 };
 use super::{Failure, InputError as _, RuntimeError as _};
 
@@ -185,14 +185,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
             Ok(s) => serde_json::json!({"messages": s.messages}),
             Err(e) => serde_json::json!({"error": e}),
         }),
-        "steps": log.steps.iter().map(|s| serde_json::json!({
-            "motion": s.action.motion.name(),
-            "sensor": match s.action.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
-            "pose": [s.observed_from.x_m, s.observed_from.y_m, s.observed_from.theta_rad],
-            "rocks": s.rocks,
-            "uv_level": s.uv_level,
-            "note": s.note,
-        })).collect::<Vec<_>>(),
+        "steps": log.steps.iter().map(step_json).collect::<Vec<_>>(),
     });
     drop(rover);
     let path = args.out.join("summary.json");
