@@ -44,7 +44,7 @@ pub struct MvpArgs {
     /// Sensing budgets, comma-separated.
     #[arg(long, default_value = "60,80,100,120,140", allow_hyphen_values = true)]
     budgets: String,
-    /// Policies, comma-separated: greedy, random, lawnmower, mcts.
+    /// Policies, comma-separated: greedy, random, lawnmower, mcts, imcts.
     #[arg(long, default_value = "greedy,random,lawnmower,mcts")]
     policies: String,
     /// MCTS iterations per decision (default 50: MCTS-50).
@@ -78,7 +78,7 @@ pub struct MarsArgs {
     /// Sensing budgets, comma-separated.
     #[arg(long, default_value = "50,75,100", allow_hyphen_values = true)]
     budgets: String,
-    /// Policies, comma-separated: random, fixed, greedy, mcts.
+    /// Policies, comma-separated: random, fixed, greedy, mcts, imcts.
     #[arg(long, default_value = "random,fixed,greedy,mcts")]
     policies: String,
     /// MCTS iterations per decision (overrides the configuration).
@@ -237,7 +237,9 @@ fn parse_policies(text: &str) -> anyhow::Result<Vec<PolicyKind>> {
     let mut policies = Vec::new();
     for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let p = PolicyKind::parse(name).ok_or_else(|| {
-            anyhow!("--policies: unknown policy `{name}` (known: random, fixed, greedy, mcts)")
+            anyhow!(
+                "--policies: unknown policy `{name}` (known: random, fixed, greedy, mcts, imcts)"
+            )
         })?;
         if !policies.contains(&p) {
             policies.push(p);
@@ -372,7 +374,7 @@ pub(super) fn parse_mvp_policies(text: &str) -> anyhow::Result<Vec<MvpPolicyKind
     let mut policies = Vec::new();
     for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let p = MvpPolicyKind::parse(name).ok_or_else(|| {
-            anyhow!("--policies: unknown policy `{name}` (known: greedy, random, lawnmower, mcts)")
+            anyhow!("--policies: unknown policy `{name}` (known: greedy, random, lawnmower, mcts, imcts)")
         })?;
         if !policies.contains(&p) {
             policies.push(p);

@@ -90,7 +90,7 @@ pub struct MarsLabArgs {
 pub(super) fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
     PolicyKind::parse(name.trim()).ok_or_else(|| {
         anyhow!(
-            "unknown policy `{}` (known: random, fixed, greedy, mcts)",
+            "unknown policy `{}` (known: random, fixed, greedy, mcts, imcts)",
             name.trim()
         )
     })

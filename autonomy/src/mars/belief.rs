@@ -38,6 +38,7 @@ pub struct MarsBelief {
     rocks: HashMap<u64, RockBelief>,
     lambda_b: Vec<f64>,
     uv_log_message: Vec<LogMessage>,
+    uv_reads: Vec<u32>,
     nb: usize,
 }
 
@@ -66,6 +67,7 @@ impl MarsBelief {
             rocks: HashMap::new(),
             lambda_b: vec![1.0; cells * model.nb],
             uv_log_message: vec![[0.0; LOCATION_TYPES]; cells],
+            uv_reads: vec![0; cells],
             nb: model.nb,
         }
     }
@@ -118,6 +120,11 @@ impl MarsBelief {
     /// The current UV message of a cell.
     pub(crate) fn uv_message(&self, cell: usize) -> &LogMessage {
         &self.uv_log_message[cell]
+    }
+
+    /// How many UV readings of a cell the belief holds.
+    pub fn uv_reads(&self, cell: usize) -> u32 {
+        self.uv_reads[cell]
     }
 
     /// The number of distinct rocks seen so far.
@@ -205,6 +212,7 @@ impl MarsBelief {
             }
             MarsObservation::Uv { cell, reading } => {
                 let cell = *cell as usize;
+                self.uv_reads[cell] = self.uv_reads[cell].saturating_add(1);
                 let u = usize::from(*reading);
                 let lam = &mut self.lambda_b[cell * self.nb..(cell + 1) * self.nb];
                 for (b, l) in lam.iter_mut().enumerate() {

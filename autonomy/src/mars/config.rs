@@ -4,8 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::geometry::Motion;
+use super::rooms::WorldKind;
 use crate::belief::KernelConfig;
-use crate::plan::MctsConfig;
+use crate::plan::{ImctsConfig, MctsConfig};
 
 /// The world, the sensors, the belief kernel and the planners of the Mars study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -17,6 +18,10 @@ pub struct MarsConfig {
     pub grid_rows: Option<usize>,
     /// Side of a homogeneous region, in location cells (8: a 32x32 map has 16 regions).
     pub region_cells: usize,
+    /// The kind of world: `open` (the paper's) or `rooms` (ridges with one-cell doors).
+    pub world: WorldKind,
+    /// Side of a room of the rooms world, ridge included, in location cells (8).
+    pub room_cells: usize,
     /// Rock cells along each side of a location cell (20: a 640x640 rock grid).
     pub rock_cells_per_cell: usize,
     /// Probability that a rock cell holds a rock (0.015).
@@ -42,8 +47,10 @@ pub struct MarsConfig {
     pub kernel: KernelConfig,
     /// Observations sampled per action by the Greedy planner (20).
     pub greedy_samples: usize,
-    /// The MCTS planner.
+    /// The paper's MCTS planner.
     pub mcts: MctsConfig,
+    /// The informed MCTS planner.
+    pub imcts: ImctsConfig,
 }
 
 impl Default for MarsConfig {
@@ -52,6 +59,8 @@ impl Default for MarsConfig {
             grid_cells: 32,
             grid_rows: None,
             region_cells: 8,
+            world: WorldKind::Open,
+            room_cells: 8,
             rock_cells_per_cell: 20,
             rock_density: 0.015,
             camera_width_rock_cells: 50,
@@ -64,6 +73,7 @@ impl Default for MarsConfig {
             kernel: KernelConfig::default(),
             greedy_samples: 20,
             mcts: MctsConfig::default(),
+            imcts: ImctsConfig::default(),
         }
     }
 }
@@ -106,6 +116,9 @@ impl MarsConfig {
         if self.region_cells == 0 || self.region_cells > self.grid_cells.max(self.rows()) {
             return bad("region_cells", "must be between 1 and the map size");
         }
+        if self.room_cells < 3 || self.room_cells > 4096 {
+            return bad("room_cells", "must be between 3 and 4096");
+        }
         if self.motions.is_empty() || self.motions.len() > 8 {
             return bad("motions", "give between one and eight motion primitives");
         }
@@ -127,20 +140,12 @@ impl MarsConfig {
         if !(self.mcts.exploration.is_finite() && self.mcts.exploration >= 0.0) {
             return bad("mcts.exploration", "must be finite and non-negative");
         }
-        if let Some(t) = self.mcts.time_limit_s {
-            if !(t.is_finite() && t > 0.0 && t <= 86_400.0) {
-                return bad(
-                    "mcts.time_limit_s",
-                    "must be a positive number of seconds, at most a day",
-                );
-            }
+        if self.greedy_samples == 0 || self.greedy_samples > 10_000 {
+            return bad("greedy_samples", "must be between 1 and 10000");
         }
-        if self.mcts.iterations == 0 && self.mcts.time_limit_s.is_none() {
-            return bad(
-                "mcts.iterations",
-                "must be positive unless a time limit is given",
-            );
-        }
+        crate::plan::check_search_limits(self.mcts.iterations, self.mcts.time_limit_s, "mcts")
+            .and_then(|()| self.imcts.validate())
+            .map_err(|(key, reason)| ConfigError { key, reason })?;
         crate::belief::SpatialKernel::new(self.kernel).map_err(|e| ConfigError {
             key: "kernel",
             reason: e.to_string(),

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::domain::MarsSetting;
 use super::geometry::GridPose;
 use super::mission::{run_mission, MarsPolicy, PolicyKind};
+use super::rooms::{Walls, WorldKind};
 use super::world::MarsWorld;
 use crate::plan::{derive_seed, PlanRng};
 use crate::stats::{paired_comparison, summary, PairedComparison, Summary};
@@ -54,16 +55,36 @@ pub struct TrialRecord {
 
 /// The world and start pose of map `index` of a study seeded with `seed`.
 pub fn study_map(setting: &MarsSetting, seed: u64, index: usize) -> (MarsWorld, GridPose) {
+    let (world, start, _) = study_map_with_walls(setting, seed, index);
+    (world, start)
+}
+
+/// The world, start pose and (in the rooms world) ridges of map `index`. The open world draws
+/// exactly the random numbers it always has, so the paper's tables stay reproducible.
+pub fn study_map_with_walls(
+    setting: &MarsSetting,
+    seed: u64,
+    index: usize,
+) -> (MarsWorld, GridPose, Option<Walls>) {
     let mut rng = PlanRng::seed_from_u64(derive_seed(seed, &[1, index as u64]));
     let world = MarsWorld::generate(&setting.config, &setting.model, &mut rng);
-    let g = setting.config.grid_cells as i32;
-    let h = setting.config.rows() as i32;
-    let start = GridPose {
-        x: rng.random_range(0..g),
-        y: rng.random_range(0..h),
-        heading: rng.random_range(0..8),
-    };
-    (world, start)
+    match setting.config.world {
+        WorldKind::Open => {
+            let g = setting.config.grid_cells as i32;
+            let h = setting.config.rows() as i32;
+            let start = GridPose {
+                x: rng.random_range(0..g),
+                y: rng.random_range(0..h),
+                heading: rng.random_range(0..8),
+            };
+            (world, start, None)
+        }
+        WorldKind::Rooms => {
+            let walls = Walls::rooms(&setting.config, &mut rng);
+            let start = walls.start_pose(&mut rng);
+            (world, start, Some(walls))
+        }
+    }
 }
 
 /// Runs every trial of the plan on the current rayon pool; `progress` is called once per trial.
@@ -73,9 +94,17 @@ pub fn run_study(
     plan: &StudyPlan,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<TrialRecord> {
-    let maps: Vec<(MarsWorld, GridPose)> = (0..plan.maps)
+    let maps: Vec<(MarsWorld, GridPose, Option<MarsSetting>)> = (0..plan.maps)
         .into_par_iter()
-        .map(|m| study_map(setting, plan.seed, m))
+        .map(|m| {
+            let (world, start, walls) = study_map_with_walls(setting, plan.seed, m);
+            let walled = walls.map(|walls| {
+                let mut s = setting.clone();
+                s.restrict_motions(|pose, motion| walls.allows(pose, motion));
+                s
+            });
+            (world, start, walled)
+        })
         .collect();
     let mut jobs = Vec::new();
     for m in 0..plan.maps {
@@ -87,7 +116,8 @@ pub fn run_study(
     }
     jobs.into_par_iter()
         .map(|(m, budget, policy)| {
-            let (world, start) = &maps[m];
+            let (world, start, walled) = &maps[m];
+            let setting = walled.as_ref().unwrap_or(setting);
             let tag = PolicyKind::ALL
                 .iter()
                 .position(|p| *p == policy)
@@ -145,7 +175,7 @@ pub struct BudgetSummary {
     pub budget: u32,
     /// Per policy, in plan order.
     pub policies: Vec<PolicyFigures>,
-    /// Each baseline against MCTS (empty when MCTS was not run).
+    /// Each baseline against the reference policy (empty when neither MCTS ran).
     pub comparisons: Vec<BaselineComparison>,
 }
 
@@ -163,7 +193,15 @@ fn metric(
     rows.into_iter().map(f).collect()
 }
 
-/// Summarises the records per budget; baselines are compared with MCTS on the same maps.
+/// The policy every other is compared with: informed MCTS when it ran, else the paper's MCTS.
+pub fn reference_policy(policies: &[PolicyKind]) -> Option<PolicyKind> {
+    [PolicyKind::Imcts, PolicyKind::Mcts]
+        .into_iter()
+        .find(|p| policies.contains(p))
+}
+
+/// Summarises the records per budget; baselines are compared with the reference policy
+/// ([`reference_policy`]) on the same maps.
 pub fn summarize(records: &[TrialRecord], plan: &StudyPlan) -> Vec<BudgetSummary> {
     plan.budgets
         .iter()
@@ -178,10 +216,10 @@ pub fn summarize(records: &[TrialRecord], plan: &StudyPlan) -> Vec<BudgetSummary
                 })
                 .collect();
             let mut comparisons = Vec::new();
-            if plan.policies.contains(&PolicyKind::Mcts) {
-                let ref_gain = metric(records, budget, PolicyKind::Mcts, |r| r.info_gain);
-                let ref_recog = metric(records, budget, PolicyKind::Mcts, |r| r.recognition);
-                for &p in plan.policies.iter().filter(|p| **p != PolicyKind::Mcts) {
+            if let Some(reference) = reference_policy(&plan.policies) {
+                let ref_gain = metric(records, budget, reference, |r| r.info_gain);
+                let ref_recog = metric(records, budget, reference, |r| r.recognition);
+                for &p in plan.policies.iter().filter(|p| **p != reference) {
                     let gain =
                         paired_comparison(&metric(records, budget, p, |r| r.info_gain), &ref_gain);
                     let recog = paired_comparison(
@@ -212,6 +250,7 @@ fn title(p: PolicyKind) -> &'static str {
         PolicyKind::Fixed => "Fixed",
         PolicyKind::Greedy => "Greedy",
         PolicyKind::Mcts => "MCTS",
+        PolicyKind::Imcts => "iMCTS",
     }
 }
 
@@ -232,6 +271,7 @@ pub fn summary_markdown(
     iterations: usize,
 ) -> String {
     let mut md = String::new();
+    let reference = reference_policy(&plan.policies).map_or("MCTS", title);
     let _ = writeln!(md, "# Mars exploration study\n");
     let _ = writeln!(
         md,
@@ -243,9 +283,9 @@ pub fn summary_markdown(
     );
     let _ = writeln!(
         md,
-        "p: paired two-sided t-test over maps (baseline minus MCTS, same map and start pose). \
-         d: Cohen's d = (mean baseline - mean MCTS) / pooled SD, pooled SD = sqrt((sd_baseline^2 + sd_MCTS^2) / 2); \
-         negative d means MCTS did better, as in the paper.\n"
+        "p: paired two-sided t-test over maps (baseline minus {reference}, same map and start pose). \
+         d: Cohen's d = (mean baseline - mean {reference}) / pooled SD, pooled SD = sqrt((sd_baseline^2 + sd_{reference}^2) / 2); \
+         negative d means {reference} did better, as in the paper.\n"
     );
     for (label, caption, pick) in [
         (
@@ -265,7 +305,7 @@ pub fn summary_markdown(
             .map(|s| s.comparisons.iter().map(|c| c.policy).collect())
             .unwrap_or_default();
         if baselines.is_empty() {
-            let _ = writeln!(md, "(needs MCTS and at least one baseline)\n");
+            let _ = writeln!(md, "(needs MCTS or iMCTS and at least one baseline)\n");
             continue;
         }
         let mut header = "| Sensing budget |".to_string();

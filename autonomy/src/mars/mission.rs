@@ -10,7 +10,7 @@ use super::domain::{MarsDomain, MarsSetting};
 use super::fixed::FixedPlanner;
 use super::geometry::{GridPose, MarsAction, Sensor};
 use super::world::MarsWorld;
-use crate::plan::{GreedyPlanner, MctsPlanner, PlanRng, Planner, RandomPlanner};
+use crate::plan::{GreedyPlanner, ImctsPlanner, MctsPlanner, PlanRng, Planner, RandomPlanner};
 
 /// The planners of the Mars study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -21,17 +21,20 @@ pub enum PolicyKind {
     Fixed,
     /// One-step expected information gain per unit cost.
     Greedy,
-    /// Monte Carlo tree search.
+    /// The paper's Monte Carlo tree search (Alg. 2).
     Mcts,
+    /// Informed MCTS: expected-gain rollouts per unit cost, max backups (the missions' default).
+    Imcts,
 }
 
 impl PolicyKind {
     /// All policies, in the order of the paper's tables.
-    pub const ALL: [PolicyKind; 4] = [
+    pub const ALL: [PolicyKind; 5] = [
         PolicyKind::Random,
         PolicyKind::Fixed,
         PolicyKind::Greedy,
         PolicyKind::Mcts,
+        PolicyKind::Imcts,
     ];
 
     /// The policy's name on the command line and in tables.
@@ -41,6 +44,7 @@ impl PolicyKind {
             PolicyKind::Fixed => "fixed",
             PolicyKind::Greedy => "greedy",
             PolicyKind::Mcts => "mcts",
+            PolicyKind::Imcts => "imcts",
         }
     }
 
@@ -61,6 +65,8 @@ pub enum MarsPolicy {
     Greedy(GreedyPlanner),
     /// See [`PolicyKind::Mcts`].
     Mcts(MctsPlanner),
+    /// See [`PolicyKind::Imcts`].
+    Imcts(ImctsPlanner),
 }
 
 impl MarsPolicy {
@@ -73,6 +79,7 @@ impl MarsPolicy {
                 Self::Greedy(GreedyPlanner::new(setting.config.greedy_samples, seed))
             }
             PolicyKind::Mcts => Self::Mcts(MctsPlanner::new(setting.config.mcts, seed)),
+            PolicyKind::Imcts => Self::Imcts(ImctsPlanner::new(setting.config.imcts, seed)),
         }
     }
 
@@ -83,6 +90,7 @@ impl MarsPolicy {
             Self::Fixed(p) => p.plan(domain),
             Self::Greedy(p) => p.plan(domain),
             Self::Mcts(p) => p.plan(domain),
+            Self::Imcts(p) => p.plan(domain),
         }
     }
 }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::belief::KernelConfig;
-use crate::plan::MctsConfig;
+use crate::plan::{ImctsConfig, MctsConfig};
 
 /// Budget, costs, map resolution, planner, drive and perception settings of a mission.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,6 +43,9 @@ pub struct MissionConfig {
     /// MCTS: 50 iterations per decision as on the rover, with a wall-clock limit per decision
     /// (planning is anytime).
     pub mcts: MctsConfig,
+    /// Informed MCTS (the default planner): 100 iterations per decision, with a wall-clock
+    /// limit per decision.
+    pub imcts: ImctsConfig,
     /// The pose controller and its tolerance.
     pub drive: control::DriveConfig,
     /// Rock segmentation and feature thresholds.
@@ -70,6 +73,10 @@ impl Default for MissionConfig {
                 iterations: 50,
                 time_limit_s: Some(2.0),
                 ..MctsConfig::default()
+            },
+            imcts: ImctsConfig {
+                time_limit_s: Some(2.0),
+                ..ImctsConfig::default()
             },
             drive: control::DriveConfig::default(),
             perception: perception::PerceptionConfig::default(),

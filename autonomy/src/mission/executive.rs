@@ -95,6 +95,8 @@ impl MissionSetup {
             grid_cells: (arena_m.0 / config.cell_size_m).ceil() as usize,
             grid_rows: Some((arena_m.1 / config.cell_size_m).ceil() as usize),
             region_cells: 1,
+            world: crate::mars::WorldKind::Open,
+            room_cells: 8,
             rock_cells_per_cell: side as usize,
             camera_width_rock_cells: (width_m / rock).round().max(1.0) as usize,
             camera_depth_rock_cells: (depth_m / rock).round().max(1.0) as usize,
@@ -106,6 +108,7 @@ impl MissionSetup {
             kernel: config.kernel,
             greedy_samples: config.greedy_samples,
             mcts: config.mcts,
+            imcts: config.imcts,
             rock_density: config.rock_density,
         };
         let model = MarsModel::new(network)?;

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::belief::KernelConfig;
-use crate::plan::MctsConfig;
+use crate::plan::{ImctsConfig, MctsConfig};
 
 /// The world, sensors, costs, learning and planners of the MVP study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -40,6 +40,8 @@ pub struct MvpConfig {
     pub repeat_readings_informative: bool,
     /// The MCTS planner (50 iterations: MCTS-50).
     pub mcts: MctsConfig,
+    /// The informed MCTS planner.
+    pub imcts: ImctsConfig,
 }
 
 impl Default for MvpConfig {
@@ -63,6 +65,7 @@ impl Default for MvpConfig {
                 iterations: 50,
                 ..MctsConfig::default()
             },
+            imcts: ImctsConfig::default(),
         }
     }
 }
@@ -124,20 +127,15 @@ impl MvpConfig {
         if !(self.alpha0.is_finite() && self.alpha0 > 0.0) {
             return bad("alpha0", "must be positive");
         }
-        if let Some(t) = self.mcts.time_limit_s {
-            if !(t.is_finite() && t > 0.0 && t <= 86_400.0) {
-                return bad(
-                    "mcts.time_limit_s",
-                    "must be a positive number of seconds, at most a day",
-                );
-            }
+        if !(self.mcts.exploration.is_finite() && self.mcts.exploration >= 0.0) {
+            return bad("mcts.exploration", "must be finite and non-negative");
         }
-        if self.mcts.iterations == 0 && self.mcts.time_limit_s.is_none() {
-            return bad(
-                "mcts.iterations",
-                "must be positive unless a time limit is given",
-            );
+        if self.greedy_samples == 0 || self.greedy_samples > 10_000 {
+            return bad("greedy_samples", "must be between 1 and 10000");
         }
+        crate::plan::check_search_limits(self.mcts.iterations, self.mcts.time_limit_s, "mcts")
+            .and_then(|()| self.imcts.validate())
+            .map_err(|(key, reason)| MvpConfigError { key, reason })?;
         crate::belief::SpatialKernel::new(self.kernel).map_err(|e| MvpConfigError {
             key: "kernel",
             reason: e.to_string(),

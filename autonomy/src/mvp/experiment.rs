@@ -149,7 +149,15 @@ fn title(p: MvpPolicyKind) -> &'static str {
         MvpPolicyKind::Greedy => "Greedy",
         MvpPolicyKind::Lawnmower => "Lawnmower",
         MvpPolicyKind::Mcts => "MCTS",
+        MvpPolicyKind::Imcts => "iMCTS",
     }
+}
+
+/// The policy every other is compared with: informed MCTS when it ran, else the paper's MCTS.
+pub fn mvp_reference_policy(policies: &[MvpPolicyKind]) -> Option<MvpPolicyKind> {
+    [MvpPolicyKind::Imcts, MvpPolicyKind::Mcts]
+        .into_iter()
+        .find(|p| policies.contains(p))
 }
 
 fn p_text(p: f64) -> String {
@@ -165,13 +173,16 @@ fn p_text(p: f64) -> String {
 type Pick = fn(&MvpTrial) -> f64;
 
 fn table(md: &mut String, records: &[MvpTrial], plan: &MvpStudyPlan, pick: Pick, digits: usize) {
+    let reference_kind = mvp_reference_policy(&plan.policies);
     let baselines: Vec<MvpPolicyKind> = plan
         .policies
         .iter()
         .copied()
-        .filter(|p| *p != MvpPolicyKind::Mcts)
+        .filter(|p| Some(*p) != reference_kind)
         .collect();
-    let has_mcts = plan.policies.contains(&MvpPolicyKind::Mcts);
+    let has_mcts = reference_kind.is_some();
+    let reference_kind = reference_kind.unwrap_or(MvpPolicyKind::Mcts);
+    let reference_title = title(reference_kind);
     let mut header = "| Budget |".to_string();
     let mut rule = "|---|".to_string();
     for b in &baselines {
@@ -183,12 +194,12 @@ fn table(md: &mut String, records: &[MvpTrial], plan: &MvpStudyPlan, pick: Pick,
         }
     }
     if has_mcts {
-        header.push_str(" MCTS mu | MCTS sigma |");
+        let _ = write!(header, " {reference_title} mu | {reference_title} sigma |");
         rule.push_str("---|---|");
     }
     let _ = writeln!(md, "{header}\n{rule}");
     for &budget in &plan.budgets {
-        let reference = metric(records, budget, MvpPolicyKind::Mcts, pick);
+        let reference = metric(records, budget, reference_kind, pick);
         let mut row = format!("| {budget} |");
         for &b in &baselines {
             let values = metric(records, budget, b, pick);
@@ -245,10 +256,11 @@ pub fn mvp_summary_markdown(
             .join(", "),
         plan.seed
     );
+    let r = mvp_reference_policy(&plan.policies).map_or("MCTS", title);
     let _ = writeln!(
         md,
-        "p: paired two-sided t-test over maps (baseline minus MCTS). d: Cohen's d = (mean baseline - mean MCTS) / \
-         sqrt((sd_baseline^2 + sd_MCTS^2) / 2); negative d means MCTS did better.\n"
+        "p: paired two-sided t-test over maps (baseline minus {r}). d: Cohen's d = (mean baseline - mean {r}) / \
+         sqrt((sd_baseline^2 + sd_{r}^2) / 2); negative d means {r} did better.\n"
     );
     let _ = writeln!(
         md,

@@ -10,7 +10,7 @@ use super::domain::{MvpAction, MvpDomain, MvpSetting};
 use super::lawnmower::LawnmowerPlanner;
 use super::world::MvpWorld;
 use crate::knowledge::DirichletError;
-use crate::plan::{GreedyPlanner, MctsPlanner, PlanRng, Planner, RandomPlanner};
+use crate::plan::{GreedyPlanner, ImctsPlanner, MctsPlanner, PlanRng, Planner, RandomPlanner};
 
 /// The planners of the MVP study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -23,15 +23,18 @@ pub enum MvpPolicyKind {
     Lawnmower,
     /// MCTS with goal feasibility masked in the tree and in rollouts (MCTS-50 by default).
     Mcts,
+    /// Informed MCTS over the study's gain model, goal feasibility masked likewise.
+    Imcts,
 }
 
 impl MvpPolicyKind {
     /// All, in the order of the paper's tables.
-    pub const ALL: [MvpPolicyKind; 4] = [
+    pub const ALL: [MvpPolicyKind; 5] = [
         MvpPolicyKind::Greedy,
         MvpPolicyKind::Random,
         MvpPolicyKind::Lawnmower,
         MvpPolicyKind::Mcts,
+        MvpPolicyKind::Imcts,
     ];
 
     /// The command-line name.
@@ -41,6 +44,7 @@ impl MvpPolicyKind {
             MvpPolicyKind::Greedy => "greedy",
             MvpPolicyKind::Lawnmower => "lawnmower",
             MvpPolicyKind::Mcts => "mcts",
+            MvpPolicyKind::Imcts => "imcts",
         }
     }
 
@@ -61,6 +65,8 @@ pub enum MvpPolicy {
     Lawnmower(LawnmowerPlanner),
     /// MCTS.
     Mcts(MctsPlanner),
+    /// Informed MCTS.
+    Imcts(ImctsPlanner),
 }
 
 impl MvpPolicy {
@@ -73,6 +79,7 @@ impl MvpPolicy {
             }
             MvpPolicyKind::Lawnmower => Self::Lawnmower(LawnmowerPlanner::new()),
             MvpPolicyKind::Mcts => Self::Mcts(MctsPlanner::new(setting.config.mcts, seed)),
+            MvpPolicyKind::Imcts => Self::Imcts(ImctsPlanner::new(setting.config.imcts, seed)),
         }
     }
 
@@ -83,6 +90,7 @@ impl MvpPolicy {
             Self::Greedy(p) => p.plan(domain),
             Self::Lawnmower(p) => p.plan(domain),
             Self::Mcts(p) => p.plan(domain),
+            Self::Imcts(p) => p.plan(domain),
         }
     }
 }

@@ -4,6 +4,7 @@
 mod belief;
 mod config;
 mod domain;
+mod estimate;
 mod experiment;
 mod field;
 mod lawnmower;
@@ -13,8 +14,10 @@ mod world;
 pub use belief::{cell_joint, water_marginal, Joint, MvpBelief};
 pub use config::{MvpConfig, MvpConfigError};
 pub use domain::{Direction, MvpAction, MvpDomain, MvpError, MvpSetting, MvpSim};
+pub use estimate::{MvpSketch, MOVE_CLASS, NSS_CLASS};
 pub use experiment::{
-    check_mvp_plan, mvp_map, mvp_summary_markdown, run_mvp_study, MvpStudyPlan, MvpTrial,
+    check_mvp_plan, mvp_map, mvp_reference_policy, mvp_summary_markdown, run_mvp_study,
+    MvpStudyPlan, MvpTrial,
 };
 pub use field::{
     run_field_study, FieldError, FieldModel, FieldSample, FieldStudyPlan, FieldTrial, NssClusters,

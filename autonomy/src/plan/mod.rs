@@ -1,16 +1,19 @@
 //! Planning of sensing actions under a budget (paper Sec. V): the interface a study offers its
 //! planners ([`InfoDomain`]), the [`Planner`] trait, and the generic planners Random, Greedy
-//! (Eq. 9-11) and MCTS (Alg. 2). Study-specific planners (the Mars study's fixed cycle, the MVP
+//! (Eq. 9-11), the paper's MCTS (Alg. 2) and informed MCTS (the default of missions, over a
+//! domain's [`GainModel`]). Study-specific planners (the Mars study's fixed cycle, the MVP
 //! lawnmower) live with their study.
 //!
 //! Planners only ever see the robot's belief through the domain's simulator: observations in
 //! planning are sampled from the belief, never from ground truth.
 
 mod greedy;
+mod imcts;
 mod mcts;
 mod random;
 
 pub use greedy::GreedyPlanner;
+pub use imcts::{Estimate, GainModel, ImctsConfig, ImctsPlanner, ImctsStats, ESTIMATE_CLASSES};
 pub use mcts::{MctsConfig, MctsPlanner, MctsStats};
 pub use random::RandomPlanner;
 
@@ -30,6 +33,45 @@ pub fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
         z ^= z >> 31;
     }
     z
+}
+
+/// Checks a search's stopping rule: a time limit, when given, is a positive number of seconds
+/// (at most a day), and without one the iteration count must be positive and at most 10^7.
+/// On error, the key (`{planner}.iterations` or `{planner}.time_limit_s`) and why.
+pub(crate) fn check_search_limits(
+    iterations: usize,
+    time_limit_s: Option<f64>,
+    planner: &'static str,
+) -> Result<(), (&'static str, String)> {
+    let key = |k: &str| -> &'static str {
+        match (planner, k) {
+            ("imcts", "iterations") => "imcts.iterations",
+            ("imcts", _) => "imcts.time_limit_s",
+            (_, "iterations") => "mcts.iterations",
+            _ => "mcts.time_limit_s",
+        }
+    };
+    if let Some(t) = time_limit_s {
+        if !(t.is_finite() && t > 0.0 && t <= 86_400.0) {
+            return Err((
+                key("time_limit_s"),
+                "must be a positive number of seconds, at most a day".into(),
+            ));
+        }
+    }
+    if iterations == 0 && time_limit_s.is_none() {
+        return Err((
+            key("iterations"),
+            "must be positive unless a time limit is given".into(),
+        ));
+    }
+    if iterations > 10_000_000 {
+        return Err((
+            key("iterations"),
+            "must be at most 10000000 (use a time limit for longer searches)".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// What a study offers its planners: the current state of the mission (belief, pose, remaining

@@ -1,0 +1,369 @@
+//! Informed MCTS ("imcts"): the non-myopic planner that Continuum's missions use by default.
+//!
+//! The paper's MCTS (`mcts.rs`, Alg. 2) scores a sequence by the information a uniformly random
+//! continuation happens to gain, sampled once; with 100 iterations its root children cannot be
+//! told apart (`docs/studies/mars.md`). Informed MCTS keeps the tree and UCB but changes what is
+//! searched and how it is scored (`docs/decisions/0008-informed-mcts.md` has the figures):
+//!
+//! 1. **Expected gains, not sampled ones.** The domain offers a cheap deterministic estimate of
+//!    the expected information gain of an action from a simulated state ([`GainModel`]): what
+//!    the sensor would cover that has not been covered, weighted by the entropy around it. At
+//!    every decision the estimates of the feasible first actions are calibrated per sensor class
+//!    against the domain's sampled gains (`calibration_samples` observations each), so the
+//!    estimate's scale is the real one.
+//! 2. **Cost-aware rollouts.** The rollout takes the action with the best estimated gain per unit
+//!    cost, until the budget is spent (or `horizon` actions).
+//! 3. **A reward on the scale of the decision.** A sequence scores the sum of the estimates along
+//!    the tree path and the rollout, per unit of the budget left, divided by the best one-step
+//!    rate at the root, so the exploration constant does not depend on the domain's units.
+//! 4. **Max backups, best-first expansion.** A node's value is the best sequence found through it
+//!    (its children are alternatives the robot chooses between, not outcomes it suffers); the
+//!    untried actions of a node are expanded in the order of their estimated gain per cost. The
+//!    answer is the root child with the best value.
+//!
+//! The search is deterministic for a fixed seed and iteration count (only the calibration
+//! samples draw random numbers); a time limit makes it anytime.
+
+use std::time::{Duration, Instant};
+
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use super::{InfoDomain, PlanRng, Planner};
+
+/// Sensor classes a domain may report for calibration (for example camera and UV).
+pub const ESTIMATE_CLASSES: usize = 4;
+
+/// An estimated expected information gain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The estimate, in the domain's uncalibrated units (proportional to nats).
+    pub value: f64,
+    /// The calibration class of the action (its sensor), below [`ESTIMATE_CLASSES`].
+    pub class: usize,
+}
+
+/// What informed MCTS needs of a domain beyond [`InfoDomain`]: a deterministic, cheap model of
+/// expected information gain over a scratch state (the "sketch") that tracks the pose, the budget
+/// and what has been covered, without sampling observations.
+pub trait GainModel: InfoDomain {
+    /// Scratch of one estimated sequence.
+    type Sketch;
+
+    /// A fresh sketch at the current mission state, with its per-decision tables.
+    fn new_sketch(&self) -> Self::Sketch;
+    /// Resets a sketch to the current mission state.
+    fn reset_sketch(&self, sketch: &mut Self::Sketch);
+    /// The actions feasible from the sketch's state (as [`InfoDomain::feasible`]).
+    fn sketch_feasible(&self, sketch: &Self::Sketch, out: &mut Vec<Self::Action>);
+    /// The estimated expected gain of taking `action` from the sketch's state.
+    fn estimate(&self, sketch: &Self::Sketch, action: Self::Action) -> Estimate;
+    /// Plays `action` on the sketch: moves, pays, and marks what its sensor covers.
+    fn advance(&self, sketch: &mut Self::Sketch, action: Self::Action);
+    /// The budget left in the current mission state, in cost units.
+    fn budget_left(&self) -> f64;
+}
+
+/// Settings of informed MCTS.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImctsConfig {
+    /// Iterations per decision; 0 for no iteration limit, with a time limit.
+    pub iterations: usize,
+    /// Wall-clock limit per decision in seconds; the search stops at whichever limit comes first.
+    pub time_limit_s: Option<f64>,
+    /// The exploration constant, relative to the best one-step gain rate at the root (0.05).
+    pub exploration: f64,
+    /// Sampled observations per first action for calibrating the estimates (20, as Greedy's);
+    /// 0 uses the estimates uncalibrated.
+    pub calibration_samples: usize,
+    /// At most this many rollout actions after the tree (none: until the budget is spent).
+    pub horizon: Option<usize>,
+}
+
+impl Default for ImctsConfig {
+    fn default() -> Self {
+        Self {
+            iterations: 100,
+            time_limit_s: None,
+            exploration: 0.05,
+            calibration_samples: 20,
+            horizon: None,
+        }
+    }
+}
+
+impl ImctsConfig {
+    /// Checks the settings; on error, the key (below `imcts.`) and why.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if !(self.exploration.is_finite() && self.exploration >= 0.0) {
+            return Err((
+                "imcts.exploration",
+                "must be finite and non-negative".into(),
+            ));
+        }
+        super::check_search_limits(self.iterations, self.time_limit_s, "imcts")?;
+        if self.calibration_samples > 10_000 {
+            return Err(("imcts.calibration_samples", "must be at most 10000".into()));
+        }
+        if self.horizon == Some(0) {
+            return Err((
+                "imcts.horizon",
+                "must be positive (leave it out for no limit)".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What the last search did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ImctsStats {
+    /// Iterations completed.
+    pub iterations: usize,
+    /// Nodes in the tree, the root included.
+    pub nodes: usize,
+    /// Value of the chosen root child (gain per unit budget, relative to the root's best rate).
+    pub best_value: f64,
+    /// The calibration factor of each estimate class (1 where nothing was calibrated).
+    pub calibration: [f64; ESTIMATE_CLASSES],
+}
+
+#[derive(Debug, Clone)]
+struct Node<A> {
+    action: Option<A>,
+    /// Calibrated estimated gain of this node's action from its parent's state.
+    gain: f64,
+    children: Vec<u32>,
+    /// Untried actions with their calibrated gains, the best gain per cost last.
+    untried: Vec<(A, f64)>,
+    visits: u32,
+    best: f64,
+}
+
+/// The informed MCTS planner.
+#[derive(Debug, Clone)]
+pub struct ImctsPlanner {
+    config: ImctsConfig,
+    rng: PlanRng,
+    stats: ImctsStats,
+}
+
+impl ImctsPlanner {
+    /// A seeded planner.
+    pub fn new(config: ImctsConfig, seed: u64) -> Self {
+        Self {
+            config,
+            rng: PlanRng::seed_from_u64(seed),
+            stats: ImctsStats::default(),
+        }
+    }
+
+    /// Statistics of the last decision.
+    pub fn stats(&self) -> ImctsStats {
+        self.stats
+    }
+
+    /// Per class, sampled gain over estimated gain of the first actions.
+    fn calibrate<D: GainModel>(
+        &mut self,
+        domain: &D,
+        sketch: &D::Sketch,
+        actions: &[D::Action],
+    ) -> [f64; ESTIMATE_CLASSES] {
+        let mut factor = [1.0; ESTIMATE_CLASSES];
+        if self.config.calibration_samples == 0 {
+            return factor;
+        }
+        let mut sampled = [0.0; ESTIMATE_CLASSES];
+        let mut estimated = [0.0; ESTIMATE_CLASSES];
+        let mut sim = domain.new_sim();
+        for &action in actions {
+            let e = domain.estimate(sketch, action);
+            let class = e.class.min(ESTIMATE_CLASSES - 1);
+            let mut total = 0.0;
+            for _ in 0..self.config.calibration_samples {
+                domain.reset(&mut sim);
+                domain.step(&mut sim, action, &mut self.rng);
+                total += domain.gain(&mut sim);
+            }
+            sampled[class] += total / self.config.calibration_samples as f64;
+            estimated[class] += e.value;
+        }
+        for k in 0..ESTIMATE_CLASSES {
+            if estimated[k] > 1e-12 && sampled[k].is_finite() {
+                factor[k] = (sampled[k] / estimated[k]).max(0.0);
+            }
+        }
+        factor
+    }
+}
+
+/// The feasible actions of a sketch with their calibrated gains, sorted so that the best gain per
+/// cost comes last (ties broken by the domain's order, earlier first).
+fn ranked<D: GainModel>(
+    domain: &D,
+    sketch: &D::Sketch,
+    factor: &[f64; ESTIMATE_CLASSES],
+    scratch: &mut Vec<D::Action>,
+) -> Vec<(D::Action, f64)> {
+    domain.sketch_feasible(sketch, scratch);
+    let mut out: Vec<(D::Action, f64)> = scratch
+        .iter()
+        .map(|&a| {
+            let e = domain.estimate(sketch, a);
+            (a, e.value * factor[e.class.min(ESTIMATE_CLASSES - 1)])
+        })
+        .collect();
+    let rate = |(a, g): &(D::Action, f64)| g / domain.cost(*a).max(f64::MIN_POSITIVE);
+    // Stable sort, ascending by rate, earlier actions after later ones among equals.
+    out.reverse();
+    out.sort_by(|x, y| rate(x).total_cmp(&rate(y)));
+    out
+}
+
+impl<D: GainModel> Planner<D> for ImctsPlanner {
+    fn plan(&mut self, domain: &D) -> Option<D::Action> {
+        let started = Instant::now();
+        let deadline = self
+            .config
+            .time_limit_s
+            .filter(|s| s.is_finite() && *s >= 0.0)
+            .map(|s| started + Duration::from_secs_f64(s));
+        let mut sketch = domain.new_sketch();
+        domain.reset_sketch(&mut sketch);
+        let mut scratch = Vec::new();
+        domain.sketch_feasible(&sketch, &mut scratch);
+        if scratch.is_empty() {
+            return None;
+        }
+        let root_actions = scratch.clone();
+        let factor = self.calibrate(domain, &sketch, &root_actions);
+        let untried = ranked(domain, &sketch, &factor, &mut scratch);
+        if untried.len() == 1 {
+            self.stats = ImctsStats {
+                iterations: 0,
+                nodes: 1,
+                best_value: 0.0,
+                calibration: factor,
+            };
+            return Some(untried[0].0);
+        }
+        let best_rate = untried
+            .iter()
+            .map(|(a, g)| g / domain.cost(*a).max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        let budget = domain.budget_left().max(f64::MIN_POSITIVE);
+        let scale = if best_rate > 1e-12 {
+            1.0 / (budget * best_rate)
+        } else {
+            1.0 / budget
+        };
+        let mut tree: Vec<Node<D::Action>> = vec![Node {
+            action: None,
+            gain: 0.0,
+            children: Vec::new(),
+            untried,
+            visits: 0,
+            best: f64::NEG_INFINITY,
+        }];
+        let limit = match (self.config.iterations, deadline) {
+            (0, Some(_)) => usize::MAX,
+            (n, _) => n.max(1),
+        };
+        let c = self.config.exploration;
+        let mut path: Vec<u32> = Vec::new();
+        let mut iterations = 0;
+        while iterations < limit {
+            if deadline.is_some_and(|d| Instant::now() >= d) && iterations > 0 {
+                break;
+            }
+            domain.reset_sketch(&mut sketch);
+            path.clear();
+            path.push(0);
+            let mut node = 0usize;
+            let mut total = 0.0;
+            // Selection and expansion.
+            loop {
+                if let Some((action, gain)) = tree[node].untried.pop() {
+                    domain.advance(&mut sketch, action);
+                    let untried = ranked(domain, &sketch, &factor, &mut scratch);
+                    let child = tree.len() as u32;
+                    tree.push(Node {
+                        action: Some(action),
+                        gain,
+                        children: Vec::new(),
+                        untried,
+                        visits: 0,
+                        best: f64::NEG_INFINITY,
+                    });
+                    tree[node].children.push(child);
+                    total += gain;
+                    path.push(child);
+                    break;
+                }
+                if tree[node].children.is_empty() {
+                    break;
+                }
+                let log_n = f64::from(tree[node].visits.max(1)).ln();
+                let mut best = tree[node].children[0];
+                let mut best_score = f64::NEG_INFINITY;
+                for &ch in &tree[node].children {
+                    let n = &tree[ch as usize];
+                    let score = n.best + c * (2.0 * log_n / f64::from(n.visits.max(1))).sqrt();
+                    if score > best_score {
+                        best_score = score;
+                        best = ch;
+                    }
+                }
+                node = best as usize;
+                if let Some(action) = tree[node].action {
+                    domain.advance(&mut sketch, action);
+                }
+                total += tree[node].gain;
+                path.push(best);
+            }
+            // Rollout: the best estimated gain per unit cost, until the budget or horizon ends.
+            let mut depth = 0;
+            while self.config.horizon.is_none_or(|h| depth < h) {
+                domain.sketch_feasible(&sketch, &mut scratch);
+                let mut pick: Option<(D::Action, f64, f64)> = None;
+                for &a in &scratch {
+                    let e = domain.estimate(&sketch, a);
+                    let g = e.value * factor[e.class.min(ESTIMATE_CLASSES - 1)];
+                    let r = g / domain.cost(a).max(f64::MIN_POSITIVE);
+                    if pick.is_none_or(|(_, _, br)| r > br) {
+                        pick = Some((a, g, r));
+                    }
+                }
+                let Some((a, g, _)) = pick else { break };
+                domain.advance(&mut sketch, a);
+                total += g;
+                depth += 1;
+            }
+            let reward = total * scale;
+            for &n in &path {
+                let n = &mut tree[n as usize];
+                n.visits += 1;
+                n.best = n.best.max(reward);
+            }
+            iterations += 1;
+        }
+        let root = &tree[0];
+        let (best, value) = root
+            .children
+            .iter()
+            .map(|&ch| (ch, tree[ch as usize].best))
+            .fold(None, |acc: Option<(u32, f64)>, (ch, v)| match acc {
+                Some((_, bv)) if bv >= v => acc,
+                _ => Some((ch, v)),
+            })?;
+        self.stats = ImctsStats {
+            iterations,
+            nodes: tree.len(),
+            best_value: value,
+            calibration: factor,
+        };
+        tree[best as usize].action
+    }
+}
