@@ -40,7 +40,8 @@ pub struct MvpConfig {
     pub repeat_readings_informative: bool,
     /// The MCTS planner (50 iterations: MCTS-50).
     pub mcts: MctsConfig,
-    /// The informed MCTS planner.
+    /// The informed MCTS planner (rollouts of 3 actions, first actions scored by their sampled
+    /// gains: `docs/decisions/0008-informed-mcts.md`).
     pub imcts: ImctsConfig,
 }
 
@@ -65,7 +66,11 @@ impl Default for MvpConfig {
                 iterations: 50,
                 ..MctsConfig::default()
             },
-            imcts: ImctsConfig::default(),
+            imcts: ImctsConfig {
+                horizon: Some(3),
+                root_sampled: true,
+                ..ImctsConfig::default()
+            },
         }
     }
 }

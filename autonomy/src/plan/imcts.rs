@@ -64,6 +64,21 @@ pub trait GainModel: InfoDomain {
     fn budget_left(&self) -> f64;
 }
 
+/// How informed MCTS scores a sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardKind {
+    /// The sum of the calibrated estimates along the sequence, with max backups: deterministic,
+    /// for domains whose estimate sees what matters (the Mars study).
+    #[default]
+    Estimated,
+    /// The information the domain's simulator gains over the whole sequence, with observations
+    /// sampled from the belief, with mean backups: for domains where what an observation teaches
+    /// reaches beyond the estimate (the MVP study's learned correlation). Rollouts still follow
+    /// the estimates.
+    Sampled,
+}
+
 /// Settings of informed MCTS.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -79,6 +94,11 @@ pub struct ImctsConfig {
     pub calibration_samples: usize,
     /// At most this many rollout actions after the tree (none: until the budget is spent).
     pub horizon: Option<usize>,
+    /// Score the first actions by their sampled gains (the calibration's) instead of their
+    /// calibrated estimates: slower to converge, but sees what the estimate cannot (false).
+    pub root_sampled: bool,
+    /// How a sequence is scored (`estimated`).
+    pub reward: RewardKind,
 }
 
 impl Default for ImctsConfig {
@@ -89,6 +109,8 @@ impl Default for ImctsConfig {
             exploration: 0.05,
             calibration_samples: 20,
             horizon: None,
+            root_sampled: false,
+            reward: RewardKind::Estimated,
         }
     }
 }
@@ -139,6 +161,30 @@ struct Node<A> {
     untried: Vec<(A, f64)>,
     visits: u32,
     best: f64,
+    sum: f64,
+}
+
+impl<A> Node<A> {
+    fn value(&self, reward: RewardKind) -> f64 {
+        match reward {
+            RewardKind::Estimated => self.best,
+            RewardKind::Sampled => self.sum / f64::from(self.visits.max(1)),
+        }
+    }
+}
+
+/// Plays an action on the sketch and, when sequences are sampled, on the simulator.
+fn play<D: GainModel>(
+    domain: &D,
+    sketch: &mut D::Sketch,
+    sim: Option<&mut D::Sim>,
+    rng: &mut PlanRng,
+    action: D::Action,
+) {
+    domain.advance(sketch, action);
+    if let Some(sim) = sim {
+        domain.step(sim, action, rng);
+    }
 }
 
 /// The informed MCTS planner.
@@ -164,16 +210,18 @@ impl ImctsPlanner {
         self.stats
     }
 
-    /// Per class, sampled gain over estimated gain of the first actions.
+    /// Per class, sampled gain over estimated gain of the first actions; and the sampled gain
+    /// of each first action (empty without calibration samples).
     fn calibrate<D: GainModel>(
         &mut self,
         domain: &D,
         sketch: &D::Sketch,
         actions: &[D::Action],
-    ) -> [f64; ESTIMATE_CLASSES] {
+    ) -> ([f64; ESTIMATE_CLASSES], Vec<f64>) {
         let mut factor = [1.0; ESTIMATE_CLASSES];
+        let mut per_action = Vec::new();
         if self.config.calibration_samples == 0 {
-            return factor;
+            return (factor, per_action);
         }
         let mut sampled = [0.0; ESTIMATE_CLASSES];
         let mut estimated = [0.0; ESTIMATE_CLASSES];
@@ -187,7 +235,9 @@ impl ImctsPlanner {
                 domain.step(&mut sim, action, &mut self.rng);
                 total += domain.gain(&mut sim);
             }
-            sampled[class] += total / self.config.calibration_samples as f64;
+            let mean = total / self.config.calibration_samples as f64;
+            per_action.push(mean);
+            sampled[class] += mean;
             estimated[class] += e.value;
         }
         for k in 0..ESTIMATE_CLASSES {
@@ -195,7 +245,7 @@ impl ImctsPlanner {
                 factor[k] = (sampled[k] / estimated[k]).max(0.0);
             }
         }
-        factor
+        (factor, per_action)
     }
 }
 
@@ -238,8 +288,17 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
             return None;
         }
         let root_actions = scratch.clone();
-        let factor = self.calibrate(domain, &sketch, &root_actions);
-        let untried = ranked(domain, &sketch, &factor, &mut scratch);
+        let (factor, sampled) = self.calibrate(domain, &sketch, &root_actions);
+        let mut untried = ranked(domain, &sketch, &factor, &mut scratch);
+        if self.config.root_sampled && sampled.len() == root_actions.len() {
+            for (action, gain) in &mut untried {
+                if let Some(i) = root_actions.iter().position(|a| a == action) {
+                    *gain = sampled[i].max(0.0);
+                }
+            }
+            let rate = |(a, g): &(D::Action, f64)| g / domain.cost(*a).max(f64::MIN_POSITIVE);
+            untried.sort_by(|x, y| rate(x).total_cmp(&rate(y)));
+        }
         if untried.len() == 1 {
             self.stats = ImctsStats {
                 iterations: 0,
@@ -254,10 +313,10 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
             .map(|(a, g)| g / domain.cost(*a).max(f64::MIN_POSITIVE))
             .fold(0.0, f64::max);
         let budget = domain.budget_left().max(f64::MIN_POSITIVE);
-        let scale = if best_rate > 1e-12 {
-            1.0 / (budget * best_rate)
+        let rate_scale = if best_rate > 1e-12 {
+            1.0 / best_rate
         } else {
-            1.0 / budget
+            1.0
         };
         let mut tree: Vec<Node<D::Action>> = vec![Node {
             action: None,
@@ -266,12 +325,15 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
             untried,
             visits: 0,
             best: f64::NEG_INFINITY,
+            sum: 0.0,
         }];
         let limit = match (self.config.iterations, deadline) {
             (0, Some(_)) => usize::MAX,
             (n, _) => n.max(1),
         };
         let c = self.config.exploration;
+        let mode = self.config.reward;
+        let mut sim = (mode == RewardKind::Sampled).then(|| domain.new_sim());
         let mut path: Vec<u32> = Vec::new();
         let mut iterations = 0;
         while iterations < limit {
@@ -279,6 +341,9 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                 break;
             }
             domain.reset_sketch(&mut sketch);
+            if let Some(sim) = sim.as_mut() {
+                domain.reset(sim);
+            }
             path.clear();
             path.push(0);
             let mut node = 0usize;
@@ -286,7 +351,7 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
             // Selection and expansion.
             loop {
                 if let Some((action, gain)) = tree[node].untried.pop() {
-                    domain.advance(&mut sketch, action);
+                    play(domain, &mut sketch, sim.as_mut(), &mut self.rng, action);
                     let untried = ranked(domain, &sketch, &factor, &mut scratch);
                     let child = tree.len() as u32;
                     tree.push(Node {
@@ -296,6 +361,7 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                         untried,
                         visits: 0,
                         best: f64::NEG_INFINITY,
+                        sum: 0.0,
                     });
                     tree[node].children.push(child);
                     total += gain;
@@ -310,7 +376,8 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                 let mut best_score = f64::NEG_INFINITY;
                 for &ch in &tree[node].children {
                     let n = &tree[ch as usize];
-                    let score = n.best + c * (2.0 * log_n / f64::from(n.visits.max(1))).sqrt();
+                    let explore = (2.0 * log_n / f64::from(n.visits.max(1))).sqrt();
+                    let score = n.value(mode) + c * explore;
                     if score > best_score {
                         best_score = score;
                         best = ch;
@@ -318,7 +385,7 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                 }
                 node = best as usize;
                 if let Some(action) = tree[node].action {
-                    domain.advance(&mut sketch, action);
+                    play(domain, &mut sketch, sim.as_mut(), &mut self.rng, action);
                 }
                 total += tree[node].gain;
                 path.push(best);
@@ -337,15 +404,23 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                     }
                 }
                 let Some((a, g, _)) = pick else { break };
-                domain.advance(&mut sketch, a);
+                play(domain, &mut sketch, sim.as_mut(), &mut self.rng, a);
                 total += g;
                 depth += 1;
             }
-            let reward = total * scale;
+            // Gain per unit of the budget left, whether or not a horizon cut the sequence short:
+            // measured, this favours sequences that spend more within the horizon, which is what
+            // the MVP study needs (normalising by what was spent loses 4 to 6 nats there).
+            let gained = match sim.as_mut() {
+                Some(sim) => domain.gain(sim),
+                None => total,
+            };
+            let reward = gained / budget * rate_scale;
             for &n in &path {
                 let n = &mut tree[n as usize];
                 n.visits += 1;
                 n.best = n.best.max(reward);
+                n.sum += reward;
             }
             iterations += 1;
         }
@@ -353,7 +428,7 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
         let (best, value) = root
             .children
             .iter()
-            .map(|&ch| (ch, tree[ch as usize].best))
+            .map(|&ch| (ch, tree[ch as usize].value(mode)))
             .fold(None, |acc: Option<(u32, f64)>, (ch, v)| match acc {
                 Some((_, bv)) if bv >= v => acc,
                 _ => Some((ch, v)),

@@ -13,7 +13,9 @@ mod mcts;
 mod random;
 
 pub use greedy::GreedyPlanner;
-pub use imcts::{Estimate, GainModel, ImctsConfig, ImctsPlanner, ImctsStats, ESTIMATE_CLASSES};
+pub use imcts::{
+    Estimate, GainModel, ImctsConfig, ImctsPlanner, ImctsStats, RewardKind, ESTIMATE_CLASSES,
+};
 pub use mcts::{MctsConfig, MctsPlanner, MctsStats};
 pub use random::RandomPlanner;
 
