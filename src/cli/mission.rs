@@ -48,8 +48,8 @@ pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
 
 #[derive(Debug, Args)]
 pub struct MissionArgs {
-    /// The planner: mcts, greedy, random or fixed.
-    #[arg(long, default_value = "mcts")]
+    /// The planner: imcts (informed MCTS), mcts (the paper's), greedy, random or fixed.
+    #[arg(long, default_value = "imcts")]
     policy: String,
     /// Seed of the lab, the start pose, the sensor noise and the planner.
     #[arg(long, default_value_t = 1)]
@@ -71,7 +71,7 @@ pub struct MarsLabArgs {
     #[arg(long, default_value_t = 10)]
     trials: usize,
     /// Policies, comma-separated.
-    #[arg(long, default_value = "random,greedy,mcts")]
+    #[arg(long, default_value = "random,greedy,mcts,imcts")]
     policies: String,
     /// Seed of the lab and the trials.
     #[arg(long, default_value_t = 1)]
@@ -634,11 +634,12 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             r.sd
         ));
     }
-    if policies.contains(&PolicyKind::Mcts) {
-        md.push_str("\nEach baseline against MCTS (paired t-test over trials; d = (mean baseline - mean MCTS) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n");
-        for &p in policies.iter().filter(|p| **p != PolicyKind::Mcts) {
-            let g = paired_comparison(&metric(p, 0), &metric(PolicyKind::Mcts, 0));
-            let r = paired_comparison(&metric(p, 1), &metric(PolicyKind::Mcts, 1));
+    if let Some(reference) = autonomy::mars::reference_policy(&policies) {
+        let name = reference.name();
+        md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n"));
+        for &p in policies.iter().filter(|p| **p != reference) {
+            let g = paired_comparison(&metric(p, 0), &metric(reference, 0));
+            let r = paired_comparison(&metric(p, 1), &metric(reference, 1));
             if let (Ok(g), Ok(r)) = (g, r) {
                 md.push_str(&format!(
                     "| {} | {:.3} | {:.2} | {:.3} | {:.2} |\n",

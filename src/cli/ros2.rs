@@ -54,8 +54,8 @@ pub struct RoverArgs {
     /// A TOML rover file with `[ros2]`, `[mission]` and `[sim]` tables (defaults are embedded).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// The planner: mcts, greedy, random or fixed.
-    #[arg(long, default_value = "mcts")]
+    /// The planner: imcts (informed MCTS), mcts (the paper's), greedy, random or fixed.
+    #[arg(long, default_value = "imcts")]
     policy: String,
     /// Seed of the lab model and the planner (as `continuum mission --seed`).
     #[arg(long, default_value_t = 1)]
