@@ -8,7 +8,7 @@ use anyhow::{anyhow, bail, Context as _};
 use autonomy::knowledge::{mars_network, mvp_network, BayesNet};
 use autonomy::mars::{
     run_study, summarize, summary_markdown, MarsConfig, MarsModel, MarsSetting, PolicyKind,
-    StudyPlan, TrialRecord,
+    StudyPlan, TrialRecord, WorldKind,
 };
 use autonomy::mvp::{
     check_mvp_plan, mvp_summary_markdown, run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting,
@@ -34,6 +34,8 @@ pub enum ExperimentCommand {
     /// Write a labelled synthetic MVP-like field set (the MVP field data is not public).
     #[command(name = "mvp-synth")]
     MvpSynth(super::field::MvpSynthArgs),
+    /// The planners' anytime curves: information gain against planning time per decision.
+    Planners(super::anytime::PlannersArgs),
 }
 
 #[derive(Debug, Args)]
@@ -87,6 +89,10 @@ pub struct MarsArgs {
     /// MCTS wall-clock limit per decision in seconds (overrides the configuration).
     #[arg(long)]
     time_limit: Option<f64>,
+    /// The world: `open` (the paper's) or `rooms` (ridges with one-cell doors; overrides the
+    /// configuration's `world`).
+    #[arg(long)]
+    world: Option<String>,
     /// Seed of the maps, start poses, observation noise and planners.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -111,6 +117,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<(), Failure> {
         ExperimentCommand::Marslab(args) => super::mission::marslab(&args),
         ExperimentCommand::MvpData(args) => super::field::mvp_data(&args),
         ExperimentCommand::MvpSynth(args) => super::field::synth(&args),
+        ExperimentCommand::Planners(args) => super::anytime::planners(&args),
     }
 }
 
@@ -282,6 +289,11 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
         }
         config.mcts.time_limit_s = Some(t);
     }
+    if let Some(name) = &args.world {
+        config.world = WorldKind::parse(name.trim())
+            .ok_or_else(|| anyhow!("--world: unknown world `{name}` (known: open, rooms)"))
+            .input()?;
+    }
     config.validate().input()?;
     let net = match &args.network {
         Some(path) => BayesNet::from_bif_file(path).input()?,
@@ -314,7 +326,12 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
 
     write_trials(&args.out.join("trials.csv"), &records).runtime()?;
     let summaries = summarize(&records, &plan);
-    let md = summary_markdown(&summaries, &plan, iterations);
+    let world = (
+        setting.config.grid_cells,
+        setting.config.rows(),
+        setting.config.world.name(),
+    );
+    let md = summary_markdown(&summaries, &plan, iterations, world);
     std::fs::write(args.out.join("summary.md"), &md)
         .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
         .runtime()?;

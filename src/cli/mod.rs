@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch of the subcommands.
 
+mod anytime;
 mod bn;
 mod dataset;
 mod experiment;

@@ -269,14 +269,18 @@ pub fn summary_markdown(
     summaries: &[BudgetSummary],
     plan: &StudyPlan,
     iterations: usize,
+    world: (usize, usize, &str),
 ) -> String {
     let mut md = String::new();
     let reference = reference_policy(&plan.policies).map_or("MCTS", title);
     let _ = writeln!(md, "# Mars exploration study\n");
     let _ = writeln!(
         md,
-        "{} maps (32x32 location cells, random start pose per map), budgets {}, MCTS with {} iterations per decision, seed {}.\n",
+        "{} maps ({}x{} location cells, {} world, random start pose per map), budgets {}, MCTS with {} iterations per decision, seed {}.\n",
         plan.maps,
+        world.0,
+        world.1,
+        world.2,
         plan.budgets.iter().map(u32::to_string).collect::<Vec<_>>().join(", "),
         iterations,
         plan.seed
