@@ -1,5 +1,6 @@
 //! Benchmarks of the Mars study: MCTS iterations per second from the start state at budget 100,
-//! one Greedy decision, and one belief update from a camera image.
+//! one informed-MCTS decision (its default: 100 iterations) there, one Greedy decision, and one
+//! belief update from a camera image.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -7,7 +8,9 @@ use std::hint::black_box;
 
 use autonomy::knowledge::mars_network;
 use autonomy::mars::{study_map, GridPose, MarsConfig, MarsDomain, MarsModel, MarsSetting, Motion};
-use autonomy::plan::{GreedyPlanner, MctsConfig, MctsPlanner, PlanRng, Planner};
+use autonomy::plan::{
+    GreedyPlanner, ImctsConfig, ImctsPlanner, MctsConfig, MctsPlanner, PlanRng, Planner,
+};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rand::SeedableRng;
 
@@ -43,6 +46,10 @@ fn mars(c: &mut Criterion) {
         b.iter(|| black_box(mcts.plan(&domain)))
     });
     group.throughput(Throughput::Elements(1));
+    let mut imcts = ImctsPlanner::new(ImctsConfig::default(), 1);
+    group.bench_function("imcts_decision_budget_100", |b| {
+        b.iter(|| black_box(imcts.plan(&domain)))
+    });
     let mut greedy = GreedyPlanner::new(20, 1);
     group.bench_function("greedy_decision_budget_100", |b| {
         b.iter(|| black_box(greedy.plan(&domain)))
