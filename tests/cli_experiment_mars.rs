@@ -55,6 +55,7 @@ fn bad_requests_exit_with_two() {
         (&["--budgets", "-5"], "not a positive budget"),
         (&["--budgets", "ten"], "not a whole number"),
         (&["--maps", "0"], "--maps"),
+        (&["--world", "maze"], "unknown world `maze`"),
     ];
     for (extra, message) in cases {
         let mut args = vec!["experiment", "mars", "--out", o];
@@ -95,4 +96,78 @@ fn a_config_file_with_an_unknown_key_is_rejected_by_name() {
     ]);
     assert_eq!(code, 2);
     assert!(stderr.contains("kernel"), "{stderr}");
+}
+
+#[test]
+fn the_rooms_world_runs_with_imcts_as_the_reference() {
+    let out = temp_dir("rooms");
+    let (code, _, stderr) = continuum(&[
+        "experiment",
+        "mars",
+        "--world",
+        "rooms",
+        "--maps",
+        "2",
+        "--budgets",
+        "12",
+        "--policies",
+        "greedy,imcts",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.contains("rooms world"), "{md}");
+    assert!(md.contains("baseline minus iMCTS"), "{md}");
+    assert!(
+        md.contains("| Sensing budget | Greedy p | Greedy d |"),
+        "{md}"
+    );
+}
+
+#[test]
+fn the_anytime_experiment_writes_its_table_and_plot() {
+    let out = temp_dir("anytime");
+    let (code, stdout, stderr) = continuum(&[
+        "experiment",
+        "planners",
+        "--maps",
+        "1",
+        "--ms",
+        "0.5,2",
+        "--greedy-samples",
+        "2",
+        "--mars-budget",
+        "6",
+        "--mvp-budget",
+        "40",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = std::fs::read_to_string(out.join("anytime.csv")).unwrap();
+    // Two studies x (two limits x imcts and mcts + one Greedy sample count).
+    assert_eq!(csv.lines().count(), 1 + 2 * (2 * 2 + 1), "{csv}");
+    for study in ["mars", "mvp"] {
+        for planner in ["imcts", "mcts", "greedy"] {
+            assert!(
+                csv.lines()
+                    .any(|l| l.starts_with(&format!("{study},{planner},"))),
+                "{study} {planner}: {csv}"
+            );
+        }
+    }
+    let png = std::fs::read(out.join("anytime.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(stdout.contains("anytime.png"), "{stdout}");
+    let (code, _, stderr) = continuum(&[
+        "experiment",
+        "planners",
+        "--ms",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--ms"), "{stderr}");
 }

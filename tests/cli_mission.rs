@@ -13,7 +13,7 @@ fn the_default_mission_writes_a_summary_and_a_report() {
     assert_eq!(code, 0, "{stderr}");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(doc["policy"], "mcts");
+    assert_eq!(doc["policy"], "imcts");
     assert_eq!(doc["collisions"], 0);
     assert!(doc["spent"].as_u64().unwrap() <= 30);
     let steps = doc["steps"].as_array().unwrap();

@@ -385,7 +385,7 @@ fn study_is_reproducible_and_independent_of_thread_count() {
     };
     let a = strip(run(1));
     let b = strip(run(2));
-    assert_eq!(a.len(), 3 * 2 * 4);
+    assert_eq!(a.len(), 3 * 2 * PolicyKind::ALL.len());
     assert_eq!(a, b);
     // Paired design: every policy of a map starts from the same pose.
     for m in 0..3 {
