@@ -200,3 +200,49 @@ fn a_terrain_prior_raises_the_belief_in_the_true_class() {
     assert!(s.prior_belief(Some((world.terrain(), 1.5)), None).is_err());
     assert!(s.prior_belief(None, Some((0, [1.0, -1.0, 1.0]))).is_err());
 }
+
+#[test]
+fn the_gain_model_is_the_expectation_of_the_simulators_sampled_gains() {
+    use autonomy::mvp::{Direction, MvpDomain};
+    use autonomy::plan::{GainModel, InfoDomain, PlanRng};
+    use rand::SeedableRng;
+    let s = fast();
+    let world = mvp_map(&s, 3, 0);
+    let mut belief = s.prior_belief(None, None).unwrap();
+    // Some evidence first, so that learning moves the belief everywhere.
+    for cell in [0usize, 1, 21] {
+        let t = usize::from(world.terrain()[cell]);
+        let ll = [0, 1, 2].map(|k| if k == t { 0.9f64.ln() } else { 0.05f64.ln() });
+        belief.observe_terrain(cell, &ll, &s.kernel).unwrap();
+        let lik = [0, 1, 2].map(|k| if k == t { 0.95 } else { 0.025 });
+        belief.observe_water(cell, &lik).unwrap();
+    }
+    let domain = MvpDomain {
+        setting: &s,
+        belief: &belief,
+        cell: 21,
+        remaining: 80,
+    };
+    let sketch = domain.new_sketch();
+    let mut sim = domain.new_sim();
+    let mut rng = PlanRng::seed_from_u64(8);
+    for action in [MvpAction::Nss, MvpAction::Move(Direction::North)] {
+        let estimate = domain.estimate(&sketch, action).value;
+        let n = 20000;
+        let (mut total, mut squares) = (0.0, 0.0);
+        for _ in 0..n {
+            domain.reset(&mut sim);
+            domain.step(&mut sim, action, &mut rng);
+            let g = domain.gain(&mut sim);
+            total += g;
+            squares += g * g;
+        }
+        let sampled = total / f64::from(n);
+        let se = ((squares / f64::from(n) - sampled * sampled).max(0.0) / f64::from(n)).sqrt();
+        // Within four standard errors of the sampled mean, and the sampled mean is precise.
+        assert!(
+            (estimate - sampled).abs() < 4.0 * se && se < 0.05 * sampled.abs(),
+            "{action:?}: estimate {estimate} against sampled {sampled} (se {se})"
+        );
+    }
+}

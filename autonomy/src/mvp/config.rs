@@ -40,8 +40,8 @@ pub struct MvpConfig {
     pub repeat_readings_informative: bool,
     /// The MCTS planner (50 iterations: MCTS-50).
     pub mcts: MctsConfig,
-    /// The informed MCTS planner (rollouts of 3 actions, first actions scored by their sampled
-    /// gains: `docs/decisions/0008-informed-mcts.md`).
+    /// The informed MCTS planner (rollouts of 3 actions over exact one-step expected gains, which
+    /// need no calibration: `docs/decisions/0008-informed-mcts.md`).
     pub imcts: ImctsConfig,
 }
 
@@ -68,7 +68,7 @@ impl Default for MvpConfig {
             },
             imcts: ImctsConfig {
                 horizon: Some(3),
-                root_sampled: true,
+                calibration_samples: 0,
                 ..ImctsConfig::default()
             },
         }

@@ -388,6 +388,75 @@ impl MvpDomain<'_> {
     }
 }
 
+impl MvpDomain<'_> {
+    /// Plays `action` on the simulator with given readings: the camera's `z_camera` at the cell
+    /// it ends in (`None` when the cell is not read again) and, for `Nss`, the spectrometer's
+    /// `z_nss`; moves, pays, updates the simulated belief and learns. The action must be
+    /// feasible.
+    pub(crate) fn observe(
+        &self,
+        sim: &mut MvpSim,
+        action: MvpAction,
+        z_camera: Option<usize>,
+        z_nss: Option<usize>,
+    ) {
+        let cost = self.setting.cost(action);
+        let Some(next) = self.setting.next_cell(sim.cell, action) else {
+            return;
+        };
+        if cost > sim.remaining {
+            return;
+        }
+        sim.cell = next;
+        sim.remaining -= cost;
+        self.read(sim, next, action == MvpAction::Nss, z_camera, z_nss);
+    }
+
+    /// The readings of an action at `cell`, without moving or paying: the spectrometer's (when
+    /// `nss`) and the camera's, then learning.
+    pub(crate) fn read(
+        &self,
+        sim: &mut MvpSim,
+        cell: usize,
+        nss: bool,
+        z_camera: Option<usize>,
+        z_nss: Option<usize>,
+    ) {
+        let next = cell;
+        self.touch(sim, next);
+        let (_, seen_nss) = sim.seen[next];
+        sim.seen[next] = (true, seen_nss || nss);
+        if let (true, Some(z)) = (nss, z_nss) {
+            let lik = self.setting.nss_likelihood(z);
+            let lam = &mut sim.lambda_w[next];
+            for (a, l) in lam.iter_mut().zip(&lik) {
+                *a *= l;
+            }
+        }
+        let Some(z) = z_camera else {
+            if nss {
+                self.learn(sim, next);
+            }
+            return;
+        };
+        // The camera observes at every action; its evidence reaches the kernel's cells.
+        let ll = self.setting.camera_log_likelihood(z);
+        let g = self.setting.config.grid_cells as i32;
+        let (cx, cy) = ((next as i32) % g, (next as i32) / g);
+        for &(dx, dy, wgt) in self.setting.kernel.offsets() {
+            let (x, y) = (cx + dx, cy + dy);
+            if (0..g).contains(&x) && (0..g).contains(&y) {
+                let n = (y * g + x) as usize;
+                self.touch(sim, n);
+                for (a, l) in sim.log_lambda_t[n].iter_mut().zip(&ll) {
+                    *a += wgt * l;
+                }
+            }
+        }
+        self.learn(sim, next);
+    }
+}
+
 impl InfoDomain for MvpDomain<'_> {
     type Action = MvpAction;
     type Sim = MvpSim;
@@ -435,49 +504,25 @@ impl InfoDomain for MvpDomain<'_> {
         if cost > sim.remaining {
             return;
         }
-        sim.cell = next;
-        sim.remaining -= cost;
         self.touch(sim, next);
         let (t, w) = self.hypothesis(sim, next, rng);
+        let (_, seen_nss) = sim.seen[next];
         let repeats = self.belief.repeats_informative();
-        let (seen_camera, seen_nss) = sim.seen[next];
-        sim.seen[next] = (true, seen_nss || action == MvpAction::Nss);
-        if action == MvpAction::Nss && (repeats || !seen_nss) {
-            let z = sample(
+        // Draw in the order the simulator always has: spectrometer first, then camera.
+        let z_nss = (action == MvpAction::Nss && (repeats || !seen_nss)).then(|| {
+            sample(
                 rng,
                 &self.setting.nss_model[usize::from(w) * CLASSES..][..CLASSES],
-            );
-            let lik = self.setting.nss_likelihood(z);
-            let lam = &mut sim.lambda_w[next];
-            for (a, l) in lam.iter_mut().zip(&lik) {
-                *a *= l;
-            }
-        }
-        if !repeats && seen_camera {
-            if action == MvpAction::Nss {
-                self.learn(sim, next);
-            }
-            return;
-        }
-        // The camera observes at every action; its evidence reaches the kernel's cells.
-        let z = sample(
-            rng,
-            &self.setting.camera_model[usize::from(t) * CLASSES..][..CLASSES],
-        );
-        let ll = self.setting.camera_log_likelihood(z);
-        let g = self.setting.config.grid_cells as i32;
-        let (cx, cy) = ((next as i32) % g, (next as i32) / g);
-        for &(dx, dy, wgt) in self.setting.kernel.offsets() {
-            let (x, y) = (cx + dx, cy + dy);
-            if (0..g).contains(&x) && (0..g).contains(&y) {
-                let n = (y * g + x) as usize;
-                self.touch(sim, n);
-                for (a, l) in sim.log_lambda_t[n].iter_mut().zip(&ll) {
-                    *a += wgt * l;
-                }
-            }
-        }
-        self.learn(sim, next);
+            )
+        });
+        let camera_reads = repeats || !sim.seen[next].0;
+        let z_camera = camera_reads.then(|| {
+            sample(
+                rng,
+                &self.setting.camera_model[usize::from(t) * CLASSES..][..CLASSES],
+            )
+        });
+        self.observe(sim, action, z_camera, z_nss);
     }
 
     fn gain(&self, sim: &mut MvpSim) -> f64 {

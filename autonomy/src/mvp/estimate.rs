@@ -1,25 +1,23 @@
 //! The MVP study's gain model for informed MCTS.
 //!
-//! Each decision precomputes, from the current belief and `E[theta]`, the exact expected
-//! reduction of the entropy of `W` that one observation would bring (the per-cell tables):
+//! An action's estimate is its exact one-step expected information gain on `W` from the
+//! decision's belief: the simulator plays the action with every outcome of its readings (three
+//! camera readings for a move; three camera and three spectrometer readings for `Nss`), each
+//! weighted by its probability under the belief, and measures the gain over the whole map. So
+//! the estimate sees what a reading teaches about the terrain-water correlation through the
+//! Dirichlet counts, as Greedy's sampled gains do, without their noise. What it does not see is
+//! how the sequence itself changes the belief: the value of a cell is that of the decision's
+//! belief, halved for every earlier reading of that cell with that sensor in the sketched
+//! sequence (and zero for a repeat when repeated readings tell nothing new).
 //!
-//! * `camera[c]`: a terrain reading `Z_I` at `c`, spread over the kernel's cells, summed over
-//!   them (three outcomes, each cell's joint recomputed);
-//! * `nss[c]`: a spectrometer reading `Z_S` at `c` (three outcomes).
-//!
-//! An action's estimate is the camera's table at the cell it ends in, plus the spectrometer's for
-//! `Nss`, halved for every time the sketched sequence has read that cell with that sensor before
-//! (and zero for a repeat when repeated readings tell nothing new). What these tables miss is
-//! learning: a reading also moves the Dirichlet counts and so the belief in `W` everywhere. The
-//! planner's calibration against sampled gains (which do learn, over the whole map) scales each
-//! sensor's estimates to what a reading is worth now, so the spectrometer is valued with the
-//! correlation it teaches at this point of the mission.
+//! Values are computed when a sketch first asks for them and kept for the decision; a search
+//! asks for the cells within reach of its tree and rollouts, a few dozen.
 
-use super::belief::{cell_joint, water_marginal, Joint};
-use super::domain::{MvpAction, MvpDomain};
+use std::cell::{Cell, RefCell};
+
+use super::domain::{MvpAction, MvpDomain, MvpSim};
 use super::world::CLASSES;
-use crate::belief::entropy;
-use crate::plan::{Estimate, GainModel};
+use crate::plan::{Estimate, GainModel, InfoDomain};
 
 /// Calibration class of moves (a camera reading at the new cell).
 pub const MOVE_CLASS: usize = 0;
@@ -35,73 +33,67 @@ pub struct MvpSketch {
     visit_stamp: Vec<u32>,
     camera_reads: Vec<u32>,
     nss_reads: Vec<u32>,
-    camera: Vec<f64>,
-    nss: Vec<f64>,
+    /// Per cell, the expected gain of a move into it and of a spectrometer reading at it (NaN
+    /// until asked).
+    moves: Vec<Cell<f64>>,
+    readings: Vec<Cell<f64>>,
+    scratch: RefCell<Option<MvpSim>>,
 }
 
 impl MvpDomain<'_> {
-    /// Expected `W` entropy reduction, over the kernel's cells, of a camera reading at `cell`.
-    fn camera_value(&self, cell: usize, theta: &Joint) -> f64 {
+    /// The exact expected gain of reading `cell` from the decision's belief: the camera alone
+    /// (a move into it) or the spectrometer and the camera (`nss`).
+    fn expected_gain(&self, sim: &mut MvpSim, cell: usize, nss: bool) -> f64 {
         let s = self.setting;
-        let b = self.belief;
-        let g = s.config.grid_cells as i32;
-        let p_t = {
-            let j = b.joint(cell);
-            let mut m = [0.0; CLASSES];
-            for t in 0..CLASSES {
-                m[t] = (0..CLASSES).map(|w| j[t * CLASSES + w]).sum();
-            }
-            m
+        let joint = self.belief.joint(cell);
+        let (seen_camera, seen_nss) = self.belief.seen(cell);
+        let repeats = self.belief.repeats_informative();
+        let camera_reads = repeats || !seen_camera;
+        let nss_reads = nss && (repeats || !seen_nss);
+        let cameras: &[Option<usize>] = if camera_reads {
+            &[Some(0), Some(1), Some(2)]
+        } else {
+            &[None]
         };
-        let (cx, cy) = ((cell as i32) % g, (cell as i32) / g);
+        let spectrometers: &[Option<usize>] = if nss_reads {
+            &[Some(0), Some(1), Some(2)]
+        } else {
+            &[None]
+        };
         let mut value = 0.0;
-        for z in 0..CLASSES {
-            let pz: f64 = (0..CLASSES)
-                .map(|t| p_t[t] * s.camera_model[t * CLASSES + z])
-                .sum();
-            if pz <= 0.0 {
-                continue;
-            }
-            let ll = s.camera_log_likelihood(z);
-            for &(dx, dy, w) in s.kernel.offsets() {
-                let (x, y) = (cx + dx, cy + dy);
-                if !((0..g).contains(&x) && (0..g).contains(&y)) {
+        for &zc in cameras {
+            for &zn in spectrometers {
+                let mut p = 0.0;
+                for t in 0..CLASSES {
+                    for w in 0..CLASSES {
+                        let pc = zc.map_or(1.0, |z| s.camera_model[t * CLASSES + z]);
+                        let pn = zn.map_or(1.0, |z| s.nss_model[w * CLASSES + z]);
+                        p += joint[t * CLASSES + w] * pc * pn;
+                    }
+                }
+                if p <= 1e-12 {
                     continue;
                 }
-                let n = (y * g + x) as usize;
-                let mut lt = *b.log_lambda_t(n);
-                for (a, l) in lt.iter_mut().zip(&ll) {
-                    *a += w * l;
-                }
-                let joint = cell_joint(b.log_prior_t(n), &lt, theta, b.lambda_w(n));
-                value += pz * (b.water_entropy(n) - entropy(&water_marginal(&joint)));
+                self.reset(sim);
+                self.read(sim, cell, nss, zc, zn);
+                value += p * self.gain(sim);
             }
         }
         value.max(0.0)
     }
 
-    /// Expected `W` entropy reduction at `cell` of a spectrometer reading there.
-    fn nss_value(&self, cell: usize, theta: &Joint) -> f64 {
-        let s = self.setting;
-        let b = self.belief;
-        let pw = b.water(cell);
-        let mut value = 0.0;
-        for z in 0..CLASSES {
-            let pz: f64 = (0..CLASSES)
-                .map(|w| pw[w] * s.nss_model[w * CLASSES + z])
-                .sum();
-            if pz <= 0.0 {
-                continue;
-            }
-            let lik = s.nss_likelihood(z);
-            let mut lw = *b.lambda_w(cell);
-            for (a, l) in lw.iter_mut().zip(&lik) {
-                *a *= l;
-            }
-            let joint = cell_joint(b.log_prior_t(cell), b.log_lambda_t(cell), theta, &lw);
-            value += pz * (b.water_entropy(cell) - entropy(&water_marginal(&joint)));
+    fn cached(&self, sketch: &MvpSketch, cell: usize, nss: bool) -> f64 {
+        let slot = if nss {
+            &sketch.readings[cell]
+        } else {
+            &sketch.moves[cell]
+        };
+        if slot.get().is_nan() {
+            let mut scratch = sketch.scratch.borrow_mut();
+            let sim = scratch.get_or_insert_with(|| self.new_sim());
+            slot.set(self.expected_gain(sim, cell, nss));
         }
-        value.max(0.0)
+        slot.get()
     }
 
     fn reads(stamp: u32, sketch: &MvpSketch, cell: usize) -> (u32, u32) {
@@ -118,7 +110,6 @@ impl GainModel for MvpDomain<'_> {
 
     fn new_sketch(&self) -> MvpSketch {
         let cells = self.setting.config.grid_cells.pow(2);
-        let theta = self.belief.theta();
         MvpSketch {
             cell: self.cell,
             remaining: self.remaining,
@@ -126,8 +117,9 @@ impl GainModel for MvpDomain<'_> {
             visit_stamp: vec![0; cells],
             camera_reads: vec![0; cells],
             nss_reads: vec![0; cells],
-            camera: (0..cells).map(|c| self.camera_value(c, &theta)).collect(),
-            nss: (0..cells).map(|c| self.nss_value(c, &theta)).collect(),
+            moves: (0..cells).map(|_| Cell::new(f64::NAN)).collect(),
+            readings: (0..cells).map(|_| Cell::new(f64::NAN)).collect(),
+            scratch: RefCell::new(None),
         }
     }
 
@@ -163,14 +155,13 @@ impl GainModel for MvpDomain<'_> {
                 0.5f64.powi(reads.min(60) as i32)
             }
         };
-        let camera = sketch.camera[next] * worth(seen_camera, camera_reads);
         match action {
             MvpAction::Move(_) => Estimate {
-                value: camera,
+                value: self.cached(sketch, next, false) * worth(seen_camera, camera_reads),
                 class: MOVE_CLASS,
             },
             MvpAction::Nss => Estimate {
-                value: camera + sketch.nss[next] * worth(seen_nss, nss_reads),
+                value: self.cached(sketch, next, true) * worth(seen_nss, nss_reads),
                 class: NSS_CLASS,
             },
         }
