@@ -186,7 +186,9 @@ pub struct PerceptionConfig {
     pub rocks: RockConfig,
     /// Discretisation of the rock features.
     pub feature_thresholds: FeatureThresholds,
-    /// Discretisation of the UV blue-to-red ratio.
+    /// Discretisation of the UV blue-to-red ratio (1.52 and 2.16: the thresholds that misread
+    /// fewest frames of the simulated lab, `cargo run --release --example lab_sensors`; the
+    /// earlier 1.0 and 1.5 read almost every frame one level too high).
     pub uv_thresholds: LevelThresholds,
 }
 
@@ -197,7 +199,7 @@ impl Default for PerceptionConfig {
             classify: ClassifyConfig::default(),
             rocks: RockConfig::default(),
             feature_thresholds: FeatureThresholds::default(),
-            uv_thresholds: LevelThresholds::new(1.0, 1.5),
+            uv_thresholds: LevelThresholds::new(1.52, 2.16),
         }
     }
 }

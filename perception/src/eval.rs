@@ -231,6 +231,10 @@ pub struct ImageScore {
     pub matched: usize,
     /// Matched pairs whose circularity, size and colour levels agree.
     pub feature_agreements: [usize; 3],
+    /// Per feature (circularity, size, colour), matched pairs counted at
+    /// `[true level][detected level]`.
+    #[serde(default)]
+    pub feature_confusion: [[[usize; 3]; 3]; 3],
     /// Time to segment the frame, milliseconds.
     pub detect_ms: f64,
 }
@@ -296,6 +300,7 @@ pub fn score_frame(
     let mut det_used = vec![false; seg.rocks.len()];
     let mut matched = 0;
     let mut agreements = [0usize; 3];
+    let mut confusion = [[[0usize; 3]; 3]; 3];
     for (_, ti, di) in pairs {
         if truth_used[ti] || det_used[di] {
             continue;
@@ -306,6 +311,7 @@ pub fn score_frame(
         let (t, d) = (truth[ti].levels.as_array(), seg.rocks[di].levels.as_array());
         for f in 0..3 {
             agreements[f] += usize::from(t[f] == d[f]);
+            confusion[f][t[f].index()][d[f].index()] += 1;
         }
     }
     Ok(ImageScore {
@@ -316,6 +322,7 @@ pub fn score_frame(
         detected_rocks: seg.rocks.len(),
         matched,
         feature_agreements: agreements,
+        feature_confusion: confusion,
         detect_ms,
     })
 }
@@ -395,6 +402,19 @@ pub struct FeatureAccuracy {
     pub colour: Option<f64>,
 }
 
+/// What the camera really delivers, as the planner's camera model needs it: per feature
+/// (circularity, size, colour), `P(detected level | true level)` over matched rocks (rows with no
+/// matched rock are uniform), and the mean number of rocks detected per frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CameraConfusion {
+    /// Row-normalised confusion of each feature, `[feature][true][detected]`.
+    pub confusion: [[[f64; 3]; 3]; 3],
+    /// Matched rocks behind each feature's rows, `[feature][true]`.
+    pub support: [[usize; 3]; 3],
+    /// Mean detected rocks per frame (true and false detections alike).
+    pub detected_rocks_per_frame: f64,
+}
+
 /// The scores of a labelled set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
@@ -410,6 +430,8 @@ pub struct EvalReport {
     pub recall: f64,
     /// Feature-level accuracy over matched rocks.
     pub feature_accuracy: FeatureAccuracy,
+    /// The confusion of each discretised feature and the detections per frame.
+    pub camera: CameraConfusion,
     /// Mean time to segment a frame, milliseconds.
     pub mean_detect_ms: f64,
 }
@@ -453,8 +475,42 @@ pub fn summarise(images: Vec<ImageScore>) -> EvalReport {
             size: agree(1),
             colour: agree(2),
         },
+        camera: camera_confusion(&images),
         mean_detect_ms: images.iter().map(|s| s.detect_ms).sum::<f64>() / n,
         images,
+    }
+}
+
+/// Pools the frames' confusion counts into [`CameraConfusion`].
+fn camera_confusion(images: &[ImageScore]) -> CameraConfusion {
+    let mut counts = [[[0usize; 3]; 3]; 3];
+    for s in images {
+        for (f, feature) in s.feature_confusion.iter().enumerate() {
+            for (t, row) in feature.iter().enumerate() {
+                for (d, c) in row.iter().enumerate() {
+                    counts[f][t][d] += c;
+                }
+            }
+        }
+    }
+    let mut confusion = [[[1.0 / 3.0; 3]; 3]; 3];
+    let mut support = [[0usize; 3]; 3];
+    for f in 0..3 {
+        for t in 0..3 {
+            let total: usize = counts[f][t].iter().sum();
+            support[f][t] = total;
+            if total > 0 {
+                for d in 0..3 {
+                    confusion[f][t][d] = counts[f][t][d] as f64 / total as f64;
+                }
+            }
+        }
+    }
+    let detected: usize = images.iter().map(|s| s.detected_rocks).sum();
+    CameraConfusion {
+        confusion,
+        support,
+        detected_rocks_per_frame: detected as f64 / images.len().max(1) as f64,
     }
 }
 

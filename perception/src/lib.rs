@@ -24,7 +24,7 @@ pub use config::{
 pub use error::PerceptionError;
 pub use eval::{
     camera_for, evaluate, score_frame, score_image, segmenter_for, summarise, truth_rocks,
-    EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock, LabelledSet, RockLabels,
+    CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock, LabelledSet, RockLabels,
     TruthRock,
 };
 pub use levels::{Level, LevelThresholds};

@@ -113,6 +113,11 @@ impl Default for ObstacleConfig {
                 support(12.0, 2.3, 0.4, 0.4),
                 support(16.0, 4.7, 0.4, 0.4),
                 support(10.0, 6.15, 0.2, 1.5),
+                // Two partition walls divide the lab into three bays, joined by passages of
+                // 1.5 m (top, x = 7.2 m) and 1.6 m (bottom, x = 12.8 m): about one rover width
+                // once the rover's size and localisation margin are taken off.
+                support(7.2, 2.75, 0.2, 5.3),
+                support(12.8, 4.3, 0.2, 5.2),
             ],
             large_rocks: 10,
             large_rock_radius_m: [0.25, 0.55],
@@ -126,7 +131,8 @@ impl Default for ObstacleConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RegionConfig {
-    /// Number of regions (at least 3: every type occurs).
+    /// Number of regions (at least 3: every type occurs). 8: regions of about 17 m^2, 4 m
+    /// across, as in the paper's lab (`docs/decisions/0009-mars-lab-scales.md`).
     pub count: usize,
     /// Amplitude of the boundary waviness, metres.
     pub boundary_warp_m: f64,
@@ -137,7 +143,7 @@ pub struct RegionConfig {
 impl Default for RegionConfig {
     fn default() -> Self {
         Self {
-            count: 12,
+            count: 8,
             boundary_warp_m: 0.35,
             grid_m: 0.02,
         }

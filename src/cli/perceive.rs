@@ -385,6 +385,24 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         report.mean_detect_ms
     )
     .runtime()?;
+    let cam = &report.camera;
+    writeln!(
+        out,
+        "camera model (for [mission.camera_model]): {:.2} rocks detected per frame; P(detected level | true level), rows low/medium/high:",
+        cam.detected_rocks_per_frame
+    )
+    .runtime()?;
+    for (name, (rows, support)) in ["circularity", "size", "colour"]
+        .iter()
+        .zip(cam.confusion.iter().zip(&cam.support))
+    {
+        let text: Vec<String> = rows
+            .iter()
+            .zip(support)
+            .map(|(r, n)| format!("[{:.3}, {:.3}, {:.3}] (n {n})", r[0], r[1], r[2]))
+            .collect();
+        writeln!(out, "  {name:<12} {}", text.join("  ")).runtime()?;
+    }
     writeln!(out, "report: {}", report_path.display()).runtime()?;
     Ok(())
 }

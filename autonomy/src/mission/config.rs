@@ -6,6 +6,35 @@ use serde::{Deserialize, Serialize};
 use crate::belief::KernelConfig;
 use crate::plan::{ImctsConfig, MctsConfig};
 
+/// What the rover's perception really delivers, measured on a labelled set of its own frames
+/// (`continuum sim labelled-set`, then `continuum perceive eval`, which prints both): the
+/// planner's and the belief's camera model. The defaults are the figures of the simulated lab
+/// (`continuum sim labelled-set --frames 80 --seed 7`; `docs/decisions/0009-mars-lab-scales.md`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraModelConfig {
+    /// Mean number of rocks perception reports per frame; the planner's prior rock density is
+    /// this over the footprint's rock cells. None: `rock_density` as given.
+    pub detected_rocks_per_frame: Option<f64>,
+    /// `P(detected level | true level)` of each feature in the network's order (circularity,
+    /// size, colour), rows low/medium/high: replaces the network's `P(Z_k | F_k)`, mixed with 3%
+    /// of uniform so that no reading is impossible. None: the network's tables.
+    pub confusion: Option<[[[f64; 3]; 3]; 3]>,
+}
+
+impl Default for CameraModelConfig {
+    fn default() -> Self {
+        Self {
+            detected_rocks_per_frame: Some(4.40),
+            confusion: Some([
+                [[0.688, 0.303, 0.009], [0.309, 0.526, 0.165], [0.235, 0.221, 0.544]],
+                [[0.855, 0.145, 0.000], [0.054, 0.865, 0.081], [0.019, 0.113, 0.868]],
+                [[0.963, 0.037, 0.000], [0.244, 0.744, 0.012], [0.000, 0.563, 0.437]],
+            ]),
+        }
+    }
+}
+
 /// Budget, costs, map resolution, planner, drive and perception settings of a mission.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -16,7 +45,8 @@ pub struct MissionConfig {
     pub camera_cost: u32,
     /// Cost of a UV action (5).
     pub uv_cost: u32,
-    /// Side of a location cell, metres; also the length of a forward step (0.4).
+    /// Side of a location cell, metres; also the length of a forward step (0.8: a fifth of a
+    /// location-type region; `docs/decisions/0009-mars-lab-scales.md`).
     pub cell_size_m: f64,
     /// Side of a rock cell, metres (0.02: rocks are registered at 2 cm).
     pub rock_cell_m: f64,
@@ -36,7 +66,8 @@ pub struct MissionConfig {
     pub drive_retries: u32,
     /// How long to wait before retrying a faulted drive, seconds on the rover's clock.
     pub drive_retry_wait_s: f64,
-    /// The spatial kernel of the belief.
+    /// The spatial kernel of the belief (sigma 2 cells, 1.6 m, cut off at 4 cells: one reading
+    /// informs about a third of its region).
     pub kernel: KernelConfig,
     /// Observations sampled per action by Greedy.
     pub greedy_samples: usize,
@@ -46,6 +77,8 @@ pub struct MissionConfig {
     /// Informed MCTS (the default planner): 100 iterations per decision, with a wall-clock
     /// limit per decision.
     pub imcts: ImctsConfig,
+    /// The camera model: what perception delivers per frame and how it confuses feature levels.
+    pub camera_model: CameraModelConfig,
     /// The pose controller and its tolerance.
     pub drive: control::DriveConfig,
     /// Rock segmentation and feature thresholds.
@@ -58,7 +91,7 @@ impl Default for MissionConfig {
             budget: 30,
             camera_cost: 1,
             uv_cost: 5,
-            cell_size_m: 0.4,
+            cell_size_m: 0.8,
             rock_cell_m: 0.02,
             rock_density: 0.015,
             localisation_margin_m: 0.05,
@@ -67,7 +100,10 @@ impl Default for MissionConfig {
             max_failed_actions: 3,
             drive_retries: 2,
             drive_retry_wait_s: 1.5,
-            kernel: KernelConfig::default(),
+            kernel: KernelConfig {
+                sigma_cells: 2.0,
+                cutoff_cells: 4.0,
+            },
             greedy_samples: 20,
             mcts: MctsConfig {
                 iterations: 50,
@@ -78,6 +114,7 @@ impl Default for MissionConfig {
                 time_limit_s: Some(2.0),
                 ..ImctsConfig::default()
             },
+            camera_model: CameraModelConfig::default(),
             drive: control::DriveConfig::default(),
             perception: perception::PerceptionConfig::default(),
         }

@@ -45,6 +45,61 @@ pub enum MissionError {
     Perception(#[from] perception::PerceptionError),
 }
 
+/// The network with the camera's measured confusion in place of `P(Z_k | F_k)` (feature `k` is
+/// the `k`-th child of `R`, its observation that feature's only child), mixed with 3% of uniform.
+fn with_camera_confusion(
+    network: &BayesNet,
+    camera: &super::config::CameraModelConfig,
+) -> Result<BayesNet, MissionError> {
+    let bad = |reason: String| MissionError::Config {
+        key: "camera_model.confusion",
+        reason,
+    };
+    let mut net = network.clone();
+    let Some(confusion) = &camera.confusion else {
+        return Ok(net);
+    };
+    for (k, rows) in confusion.iter().enumerate() {
+        for (t, row) in rows.iter().enumerate() {
+            let sum: f64 = row.iter().sum();
+            if row.iter().any(|p| !(p.is_finite() && *p >= 0.0)) || (sum - 1.0).abs() > 0.02 {
+                return Err(bad(format!(
+                    "feature {k}, true level {t}: {row:?} is not a probability row"
+                )));
+            }
+        }
+    }
+    let r = net
+        .var("R")
+        .ok_or_else(|| bad("the network has no rock variable `R`".into()))?;
+    let features: Vec<_> = net.children(r).to_vec();
+    if features.len() != 3 {
+        return Err(bad(format!(
+            "the network's `R` has {} feature children; the camera model has 3",
+            features.len()
+        )));
+    }
+    for (k, &f) in features.iter().enumerate() {
+        let [z] = net.children(f) else {
+            return Err(bad("each feature needs exactly one observation child".into()));
+        };
+        let z = *z;
+        if net.card(f) != 3 || net.card(z) != 3 {
+            return Err(bad("features and observations need three levels".into()));
+        }
+        let table: Vec<f64> = confusion[k]
+            .iter()
+            .flat_map(|row| {
+                let sum: f64 = row.iter().sum();
+                row.map(|p| 0.97 * p / sum + 0.01)
+            })
+            .collect();
+        net.set_table(z, table)
+            .map_err(|e| bad(format!("setting `{}`: {e}", net.variable(z).name)))?;
+    }
+    Ok(net)
+}
+
 /// Everything fixed during a mission.
 #[derive(Debug)]
 pub struct MissionSetup {
@@ -91,6 +146,22 @@ impl MissionSetup {
         let rock = config.rock_cell_m;
         let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
         let width_m = f64::from(camera.width) * camera.ground_sampling_m;
+        let footprint_rock_cells = (width_m / rock).round().max(1.0) * (depth_m / rock).round().max(1.0);
+        let rock_density = match config.camera_model.detected_rocks_per_frame {
+            None => config.rock_density,
+            Some(n) if n.is_finite() && n >= 0.0 && n <= footprint_rock_cells => {
+                n / footprint_rock_cells
+            }
+            Some(n) => {
+                return bad(
+                    "camera_model.detected_rocks_per_frame",
+                    format!(
+                        "{n} is not between 0 and the footprint's {footprint_rock_cells} rock cells"
+                    ),
+                )
+            }
+        };
+        let network = &with_camera_confusion(network, &config.camera_model)?;
         let mars = MarsConfig {
             grid_cells: (arena_m.0 / config.cell_size_m).ceil() as usize,
             grid_rows: Some((arena_m.1 / config.cell_size_m).ceil() as usize),
@@ -109,7 +180,7 @@ impl MissionSetup {
             greedy_samples: config.greedy_samples,
             mcts: config.mcts,
             imcts: config.imcts,
-            rock_density: config.rock_density,
+            rock_density,
         };
         let model = MarsModel::new(network)?;
         let mut setting = MarsSetting::new(mars, model)?;

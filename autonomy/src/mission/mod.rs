@@ -6,7 +6,7 @@ mod config;
 mod executive;
 mod registry;
 
-pub use config::MissionConfig;
+pub use config::{CameraModelConfig, MissionConfig};
 pub use executive::{
     perceive_frame, run_mission, run_mission_observed, MissionEnd, MissionError, MissionLog,
     MissionSetup, MissionTimings, Perceived, StepRecord,
