@@ -5,7 +5,12 @@
 //!
 //! `cargo run --release --example lab_sensors -- [SEED] [POSES]`
 
-#![allow(clippy::print_stdout, clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(
+    clippy::print_stdout,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    missing_docs
+)]
 
 use perception::{uv_level, PerceptionConfig};
 use rand::SeedableRng;

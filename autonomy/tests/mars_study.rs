@@ -393,3 +393,33 @@ fn study_is_reproducible_and_independent_of_thread_count() {
         assert!(starts.windows(2).all(|w| w[0] == w[1]));
     }
 }
+
+#[test]
+fn every_cell_of_an_open_map_is_reachable_and_ridges_are_not() {
+    let s = setting();
+    let start = GridPose {
+        x: 3,
+        y: 4,
+        heading: 1,
+    };
+    let open = s.reachable_cells(start);
+    assert_eq!(open.iter().filter(|r| **r).count(), s.config.cells());
+    let rooms = setting_with(MarsConfig {
+        world: autonomy::mars::WorldKind::Rooms,
+        ..MarsConfig::default()
+    });
+    let (_, start, walls) = autonomy::mars::study_map_with_walls(&rooms, 3, 0);
+    let walls = walls.unwrap();
+    let mut walled = rooms.clone();
+    walled.restrict_motions(|pose, motion| walls.allows(pose, motion));
+    let reach = walled.reachable_cells(start);
+    let free = (0..32 * 32)
+        .filter(|&i| walls.free((i % 32) as i32, (i / 32) as i32))
+        .count();
+    assert_eq!(reach.iter().filter(|r| **r).count(), free);
+    for (i, r) in reach.iter().enumerate() {
+        if *r {
+            assert!(walls.free((i % 32) as i32, (i / 32) as i32));
+        }
+    }
+}

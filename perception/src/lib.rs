@@ -24,8 +24,8 @@ pub use config::{
 pub use error::PerceptionError;
 pub use eval::{
     camera_for, evaluate, score_frame, score_image, segmenter_for, summarise, truth_rocks,
-    CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock, LabelledSet, RockLabels,
-    TruthRock,
+    CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock,
+    LabelledSet, RockLabels, TruthRock,
 };
 pub use levels::{Level, LevelThresholds};
 pub use overlay::{mask_frame, render_overlay};

@@ -200,7 +200,7 @@ impl Default for RockConfig {
             density_per_m2: 40.0,
             grid_m: 0.02,
             min_gap_m: 0.008,
-            valuable_fraction: 0.01,
+            valuable_fraction: 0.002,
             thresholds: FeatureThresholds::default(),
             circularity_ranges: [[0.55, 0.72], [0.72, 0.84], [0.84, 0.97]],
             size_ranges_m2: [[1.2e-4, 3.0e-4], [3.0e-4, 8.0e-4], [8.0e-4, 2.0e-3]],

@@ -341,6 +341,7 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         obstacles: Vec::new(),
         path: poses.iter().map(|(p, _)| (p.x_m, p.y_m)).collect(),
         footprints: sensor_footprints(&camera, poses.iter().copied()),
+        rocks: Vec::new(),
         title: format!(
             "offline evaluation of {}: {} of {} frames used, {:.1} nats",
             args.file

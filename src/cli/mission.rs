@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use simrover::{LocationType, MarsLab, SimConfig};
 
 use super::{Failure, InputError as _, RuntimeError as _};
-use crate::report::{mission_map_png, MissionPicture};
+use crate::report::{box_plot_png, mission_map_png, BoxGroup, MissionPicture};
 
 /// A mission file: the mission's settings and the simulated lab's.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -68,7 +68,7 @@ pub struct MissionArgs {
 #[derive(Debug, Args)]
 pub struct MarsLabArgs {
     /// Trials (random start poses, the same for every policy).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 20)]
     trials: usize,
     /// Policies, comma-separated.
     #[arg(long, default_value = "random,greedy,mcts,imcts")]
@@ -100,6 +100,10 @@ pub(super) fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
 struct Outcome {
     log: MissionLog,
     recognition: f64,
+    /// Recognition over the cells the rover can reach from its start.
+    recognition_reachable: f64,
+    /// The share of the lab's cells (with a known type) the rover can reach.
+    reachable_share: f64,
     collisions: usize,
     truth: Vec<Option<usize>>,
     start: Pose2,
@@ -218,13 +222,26 @@ pub(super) fn prepare(
 
 /// The mean belief in the true type over the cells whose type is known.
 pub(super) fn recognition(log: &MissionLog, truth: &[Option<usize>]) -> f64 {
+    recognition_where(log, truth, |_| true)
+}
+
+/// The mean belief in the true type over the cells whose type is known and `keep(cell)` holds.
+fn recognition_where(
+    log: &MissionLog,
+    truth: &[Option<usize>],
+    keep: impl Fn(usize) -> bool,
+) -> f64 {
     let scored: Vec<f64> = truth
         .iter()
         .enumerate()
+        .filter(|(i, _)| keep(*i))
         .filter_map(|(i, t)| t.map(|t| log.belief.probabilities(i)[t]))
         .collect();
     scored.iter().sum::<f64>() / scored.len().max(1) as f64
 }
+
+/// The recognition score of a belief that knows nothing: one over the number of location types.
+const UNIFORM_RECOGNITION: f64 = 1.0 / autonomy::mars::LOCATION_TYPES as f64;
 
 /// What a recording holds, or why it failed.
 pub(super) type RecordingOutcome = Option<Result<RecordingStats, String>>;
@@ -300,6 +317,10 @@ fn fly(
         truth,
     } = prepare(file, lab_seed, trial_seed).input()?;
     let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(trial_seed, &[22]));
+    let reachable = setup
+        .nearest_safe_pose(start)
+        .map(|p| setup.setting.reachable_cells(p))
+        .unwrap_or_else(|| vec![false; truth.len()]);
     let arena = lab.arena_m();
     let (lab, log, recording) = run_recorded(
         lab,
@@ -311,8 +332,16 @@ fn fly(
         &mut |_, _| {},
     )
     .runtime()?;
+    let known = truth.iter().filter(|t| t.is_some()).count().max(1);
+    let reachable_known = truth
+        .iter()
+        .zip(&reachable)
+        .filter(|(t, r)| t.is_some() && **r)
+        .count();
     Ok(Outcome {
         recognition: recognition(&log, &truth),
+        recognition_reachable: recognition_where(&log, &truth, |i| reachable[i]),
+        reachable_share: reachable_known as f64 / known as f64,
         collisions: lab.collisions(),
         truth,
         start,
@@ -344,8 +373,13 @@ pub(super) fn sensor_footprints(
         .collect()
 }
 
-fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Result<MissionPicture> {
-    let lab = MarsLab::new(file.sim.clone(), 0)?;
+fn picture(
+    file: &MissionFile,
+    outcome: &Outcome,
+    title: String,
+    lab_seed: u64,
+) -> anyhow::Result<MissionPicture> {
+    let lab = MarsLab::new(file.sim.clone(), lab_seed)?;
     let cam = lab.model();
     let occ = lab.occupancy();
     let mut obstacles = Vec::new();
@@ -387,6 +421,7 @@ fn picture(file: &MissionFile, outcome: &Outcome, title: String) -> anyhow::Resu
         obstacles,
         path,
         footprints,
+        rocks: outcome.log.rock_positions.clone(),
         title,
     })
 }
@@ -421,6 +456,10 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         "rocks_registered": log.rocks_known,
         "info_gain_nats": log.info_gain(),
         "recognition": outcome.recognition,
+        "recognition_uniform": UNIFORM_RECOGNITION,
+        "recognition_above_uniform": outcome.recognition - UNIFORM_RECOGNITION,
+        "recognition_reachable": outcome.recognition_reachable,
+        "reachable_share": outcome.reachable_share,
         "collisions": outcome.collisions,
         "start": [outcome.start.x_m, outcome.start.y_m, outcome.start.theta_rad],
         "recording": match (&outcome.recording, &record) {
@@ -442,17 +481,18 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         .with_context(|| format!("writing {}", summary_path.display()))
         .runtime()?;
     let title = format!(
-        "{} mission, seed {}: {:.1} nats, recognition {:.3}, {} camera + {} UV actions",
+        "{} mission, seed {}: {:.1} nats, recognition {:.3} ({:+.3} over uniform), {} camera + {} UV actions",
         policy.name(),
         args.seed,
         log.info_gain(),
         outcome.recognition,
+        outcome.recognition - UNIFORM_RECOGNITION,
         cameras,
         uvs
     );
     mission_map_png(
         &args.out.join("report.png"),
-        &picture(&file, &outcome, title).runtime()?,
+        &picture(&file, &outcome, title, args.seed).runtime()?,
     )
     .runtime()?;
     let mut out = std::io::stdout().lock();
@@ -475,10 +515,14 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     .runtime()?;
     writeln!(
         out,
-        "learned: {:.2} nats of information, recognition score {:.4}, {} rocks registered",
+        "learned: {:.2} nats of information, {} rocks registered; recognition score {:.4}, {:+.4} over a belief that knows nothing ({:.4}); over the {:.0}% of cells the rover can reach {:.4}",
         log.info_gain(),
+        log.rocks_known,
         outcome.recognition,
-        log.rocks_known
+        outcome.recognition - UNIFORM_RECOGNITION,
+        UNIFORM_RECOGNITION,
+        100.0 * outcome.reachable_share,
+        outcome.recognition_reachable,
     )
     .runtime()?;
     writeln!(out, "safety:  {} collisions", outcome.collisions).runtime()?;
@@ -565,18 +609,20 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             .collect()
     });
     bar.finish_and_clear();
-    let mut rows = Vec::new();
-    for (t, p, r) in results {
+    let mut rows: Vec<LabTrial> = Vec::new();
+    for (trial, policy, r) in results {
         let o = r?;
-        rows.push((
-            t,
-            p,
-            o.log.info_gain(),
-            o.recognition,
-            o.collisions,
-            o.log.spent,
-            end_text(&o.log.end),
-        ));
+        rows.push(LabTrial {
+            trial,
+            policy,
+            info_gain: o.log.info_gain(),
+            recognition: o.recognition,
+            recognition_reachable: o.recognition_reachable,
+            reachable_share: o.reachable_share,
+            collisions: o.collisions,
+            spent: o.log.spent,
+            end: end_text(&o.log.end),
+        });
     }
     let csv_path = args.out.join("trials.csv");
     let mut w = csv::Writer::from_path(&csv_path)
@@ -587,59 +633,81 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
         "policy",
         "info_gain_nats",
         "recognition",
+        "recognition_reachable",
+        "reachable_share",
         "collisions",
         "spent",
         "end",
     ])
     .runtime()?;
-    for (t, p, g, r, c, s, e) in &rows {
+    for r in &rows {
         w.write_record([
-            t.to_string(),
-            p.name().to_string(),
-            format!("{g:.6}"),
-            format!("{r:.6}"),
-            c.to_string(),
-            s.to_string(),
-            e.clone(),
+            r.trial.to_string(),
+            r.policy.name().to_string(),
+            format!("{:.6}", r.info_gain),
+            format!("{:.6}", r.recognition),
+            format!("{:.6}", r.recognition_reachable),
+            format!("{:.4}", r.reachable_share),
+            r.collisions.to_string(),
+            r.spent.to_string(),
+            r.end.clone(),
         ])
         .runtime()?;
     }
     w.flush().runtime()?;
-    let metric = |p: PolicyKind, k: usize| -> Vec<f64> {
+    let metric = |p: PolicyKind, f: fn(&LabTrial) -> f64| -> Vec<f64> {
         let mut v: Vec<(usize, f64)> = rows
             .iter()
-            .filter(|r| r.1 == p)
-            .map(|r| (r.0, if k == 0 { r.2 } else { r.3 }))
+            .filter(|r| r.policy == p)
+            .map(|r| (r.trial, f(r)))
             .collect();
         v.sort_by_key(|x| x.0);
         v.into_iter().map(|x| x.1).collect()
     };
+    let gain = |r: &LabTrial| r.info_gain;
+    let recog = |r: &LabTrial| r.recognition;
+    let reach = |r: &LabTrial| r.recognition_reachable;
+    let share = summary(&rows.iter().map(|r| r.reachable_share).collect::<Vec<_>>());
     let mut md = String::from("# Mars Lab rover experiment (paper Table III)\n\n");
     md.push_str(&format!(
-        "{} trials from random start poses (the same for every policy), budget {}, camera cost {}, UV cost {}, seed {}.\n\n",
-        args.trials, file.mission.budget, file.mission.camera_cost, file.mission.uv_cost, args.seed
+        "{} trials from random start poses (the same for every policy), budget {}, camera cost {}, UV cost {}, seed {}. \
+         Recognition: the mean belief in the true location type over all cells of the lab (the paper's score; \
+         {UNIFORM_RECOGNITION:.4} for a belief that knows nothing) and over the cells the rover can reach from its start \
+         ({:.0}% of the lab on average).\n\n",
+        args.trials, file.mission.budget, file.mission.camera_cost, file.mission.uv_cost, args.seed,
+        100.0 * share.mean
     ));
     md.push_str(
-        "| Policy | Information Gain | Recognition Score | collisions |\n|---|---|---|---|\n",
+        "| Policy | Information Gain | Recognition Score | over reachable cells | collisions |\n|---|---|---|---|---|\n",
     );
     for &p in &policies {
-        let (g, r) = (summary(&metric(p, 0)), summary(&metric(p, 1)));
-        let c: usize = rows.iter().filter(|x| x.1 == p).map(|x| x.4).sum();
+        let (g, r, rr) = (
+            summary(&metric(p, gain)),
+            summary(&metric(p, recog)),
+            summary(&metric(p, reach)),
+        );
+        let c: usize = rows
+            .iter()
+            .filter(|x| x.policy == p)
+            .map(|x| x.collisions)
+            .sum();
         md.push_str(&format!(
-            "| {} | {:.2} ({:.2}) | {:.4} ({:.4}) | {c} |\n",
+            "| {} | {:.2} ({:.2}) | {:.4} ({:.4}) | {:.4} ({:.4}) | {c} |\n",
             p.name(),
             g.mean,
             g.sd,
             r.mean,
-            r.sd
+            r.sd,
+            rr.mean,
+            rr.sd
         ));
     }
     if let Some(reference) = autonomy::mars::reference_policy(&policies) {
         let name = reference.name();
         md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n"));
         for &p in policies.iter().filter(|p| **p != reference) {
-            let g = paired_comparison(&metric(p, 0), &metric(reference, 0));
-            let r = paired_comparison(&metric(p, 1), &metric(reference, 1));
+            let g = paired_comparison(&metric(p, gain), &metric(reference, gain));
+            let r = paired_comparison(&metric(p, recog), &metric(reference, recog));
             if let (Ok(g), Ok(r)) = (g, r) {
                 md.push_str(&format!(
                     "| {} | {:.3} | {:.2} | {:.3} | {:.2} |\n",
@@ -652,11 +720,53 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             }
         }
     }
+    for (file_name, label, f) in [
+        (
+            "info_gain.png",
+            "information gain (nats)",
+            gain as fn(&LabTrial) -> f64,
+        ),
+        ("recognition.png", "recognition score", recog),
+    ] {
+        let group = BoxGroup {
+            label: format!("budget {}", file.mission.budget),
+            series: policies
+                .iter()
+                .map(|&p| (p.name().to_string(), metric(p, f)))
+                .collect(),
+        };
+        box_plot_png(
+            &args.out.join(file_name),
+            &format!("Mars Lab, {} trials", args.trials),
+            "sensing budget",
+            label,
+            &[group],
+        )
+        .runtime()?;
+    }
     let md_path = args.out.join("summary.md");
     std::fs::write(&md_path, &md)
         .with_context(|| format!("writing {}", md_path.display()))
         .runtime()?;
     let mut out = std::io::stdout().lock();
-    writeln!(out, "{md}\nresults in {}", args.out.display()).runtime()?;
+    writeln!(
+        out,
+        "{md}\nresults in {} (summary.md, trials.csv, info_gain.png, recognition.png)",
+        args.out.display()
+    )
+    .runtime()?;
     Ok(())
+}
+
+/// One trial of the Mars Lab experiment.
+struct LabTrial {
+    trial: usize,
+    policy: PolicyKind,
+    info_gain: f64,
+    recognition: f64,
+    recognition_reachable: f64,
+    reachable_share: f64,
+    collisions: usize,
+    spent: u32,
+    end: String,
 }

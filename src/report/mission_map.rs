@@ -31,6 +31,8 @@ pub struct MissionPicture {
     pub path: Vec<(f64, f64)>,
     /// Sensor footprints: the four corners and whether the UV lamp was used.
     pub footprints: Vec<([(f64, f64); 4], bool)>,
+    /// Registered rocks, world metres.
+    pub rocks: Vec<(f64, f64)>,
     /// A title line.
     pub title: String,
 }
@@ -135,6 +137,10 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
             root.draw(&PathElement::new(pts, colour.stroke_width(2)))
                 .with_context(|| format!("drawing {}", path.display()))?;
         }
+        for &(x, y) in &picture.rocks {
+            root.draw(&Circle::new(to_px(x, y), 3, RGBColor(230, 0, 200).filled()))
+                .with_context(|| format!("drawing {}", path.display()))?;
+        }
         let pts: Vec<(i32, i32)> = picture.path.iter().map(|&(x, y)| to_px(x, y)).collect();
         root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
             .with_context(|| format!("drawing {}", path.display()))?;
@@ -163,6 +169,7 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
             (RGBColor(30, 90, 220), "camera".to_string()),
             (RGBColor(245, 200, 0), "UV".to_string()),
             (RGBColor(40, 170, 60), "both".to_string()),
+            (RGBColor(230, 0, 200), "registered rock".to_string()),
             (BLACK, "path (start filled)".to_string()),
         ])
         .collect();

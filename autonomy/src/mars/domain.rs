@@ -102,6 +102,33 @@ impl MarsSetting {
         self.motion_mask = Some(mask);
     }
 
+    /// The cells the robot can stand on from `start` by the allowed motions, whatever the budget
+    /// (row-major, `true` when reachable).
+    pub fn reachable_cells(&self, start: GridPose) -> Vec<bool> {
+        let g = self.config.grid_cells as i32;
+        let mut pose_seen = vec![false; self.config.cells() * 8];
+        let mut cells = vec![false; self.config.cells()];
+        if !self.on_map(start) {
+            return cells;
+        }
+        let index = |p: GridPose| ((p.y * g + p.x) as usize) * 8 + usize::from(p.heading % 8);
+        let mut stack = vec![start];
+        pose_seen[index(start)] = true;
+        let mut actions = Vec::new();
+        while let Some(pose) = stack.pop() {
+            cells[(pose.y * g + pose.x) as usize] = true;
+            self.feasible_actions(pose, u32::MAX, &mut actions);
+            for a in &actions {
+                let next = a.motion.apply(pose);
+                if self.on_map(next) && !pose_seen[index(next)] {
+                    pose_seen[index(next)] = true;
+                    stack.push(next);
+                }
+            }
+        }
+        cells
+    }
+
     /// The cell the UV sensor reads from `pose`.
     pub fn uv_cell(&self, pose: GridPose) -> Option<usize> {
         let (dx, dy) = if self.config.uv_reads_footprint {

@@ -2,10 +2,12 @@
 //! information gain of an action, cheap enough to score every action of every rollout step.
 //!
 //! Both sensors inform `L` of the cell they read and, through the spatial kernel, of the cells
-//! around it; what they can still teach there is bounded by the entropy around the cell. So
-//! each decision precomputes, per cell, the kernel-weighted entropy around it, `A(c) = sum_k w_k
-//! H(c + k)` (`around`), and scales it by the mutual information one observation carries at the
-//! prior, relative to the prior entropy:
+//! around it; what they can still teach there is bounded by the entropy around the cell that
+//! the sequence has not yet claimed, `A(c) = sum_k w_k H(c + k) r(c + k)`, scaled by the mutual
+//! information one observation carries at the prior, relative to the prior entropy. Every
+//! sketched observation of expected information `q H0` at `c` claims its share of the cells
+//! around it: `r(c + k) *= 1 - q w_k`, so readings whose kernels overlap are worth less
+//! together than apart (diminishing returns within a region).
 //!
 //! * camera: `sum over footprint cells c of fresh(c) * density * I(L; rock) / H0 * A(c)`, where
 //!   `fresh(c)` counts the rock cells of `c` in the footprint not seen before (in reality or
@@ -15,11 +17,8 @@
 //!   reading of the same powder teaches less than the first).
 //!
 //! The planner calibrates both against sampled gains at every decision, so these constants only
-//! need the right shape; entropies are those of the decision's belief (a sketched sequence does
-//! not lower them), which rules out counting the same ground twice but not diminishing returns
-//! within a region.
+//! need the right shape.
 
-use super::belief::MarsBelief;
 use super::domain::MarsDomain;
 use super::geometry::{GridPose, MarsAction, Sensor};
 use super::model::{MarsModel, LOCATION_TYPES};
@@ -42,7 +41,9 @@ pub struct MarsSketch {
     seen: Vec<u64>,
     uv_stamp: Vec<u32>,
     uv_reads: Vec<u32>,
-    around: Vec<f64>,
+    /// Per cell, the share of its entropy the sketched sequence has not yet claimed.
+    residual_stamp: Vec<u32>,
+    residual: Vec<f64>,
     camera_weight: f64,
     uv_weight: f64,
 }
@@ -101,6 +102,45 @@ impl MarsDomain<'_> {
         ((0..g).contains(&x) && (0..h).contains(&y)).then(|| (y * g + x) as usize)
     }
 
+    /// The share of a cell's entropy the sketch has not claimed yet.
+    fn residual(&self, sketch: &MarsSketch, cell: usize) -> f64 {
+        if sketch.residual_stamp[cell] == sketch.stamp {
+            sketch.residual[cell]
+        } else {
+            1.0
+        }
+    }
+
+    /// `sum_k w_k H(c + k) r(c + k)`: the kernel-weighted entropy around `cell` that the sketch
+    /// has not claimed.
+    fn around(&self, sketch: &MarsSketch, cell: usize) -> f64 {
+        let g = self.setting.config.grid_cells as i32;
+        let (cx, cy) = ((cell as i32) % g, (cell as i32) / g);
+        let mut a = 0.0;
+        for &(dx, dy, w) in self.setting.kernel.offsets() {
+            if let Some(t) = self.cell_of(cx + dx, cy + dy) {
+                a += w * self.belief.cell_entropy(t) * self.residual(sketch, t);
+            }
+        }
+        a
+    }
+
+    /// Claims the share `q` (at full kernel weight) of the entropy around `cell`: an observation
+    /// there of expected information `q * H0` leaves `1 - q w` of each neighbour's entropy.
+    fn claim(&self, sketch: &mut MarsSketch, cell: usize, q: f64) {
+        let g = self.setting.config.grid_cells as i32;
+        let (cx, cy) = ((cell as i32) % g, (cell as i32) / g);
+        for &(dx, dy, w) in self.setting.kernel.offsets() {
+            if let Some(t) = self.cell_of(cx + dx, cy + dy) {
+                if sketch.residual_stamp[t] != sketch.stamp {
+                    sketch.residual_stamp[t] = sketch.stamp;
+                    sketch.residual[t] = 1.0;
+                }
+                sketch.residual[t] *= (1.0 - q * w).clamp(0.0, 1.0);
+            }
+        }
+    }
+
     fn uv_reads(&self, sketch: &MarsSketch, cell: usize) -> u32 {
         let sketched = if sketch.uv_stamp[cell] == sketch.stamp {
             sketch.uv_reads[cell]
@@ -109,25 +149,6 @@ impl MarsDomain<'_> {
         };
         self.belief.uv_reads(cell) + sketched
     }
-}
-
-/// The kernel-weighted entropy around every cell of a belief.
-fn entropy_around(belief: &MarsBelief, kernel: &crate::belief::SpatialKernel) -> Vec<f64> {
-    let (g, h) = (belief.grid() as i32, belief.rows() as i32);
-    let mut around = vec![0.0; (g * h) as usize];
-    for y in 0..h {
-        for x in 0..g {
-            let mut a = 0.0;
-            for &(dx, dy, w) in kernel.offsets() {
-                let (tx, ty) = (x + dx, y + dy);
-                if (0..g).contains(&tx) && (0..h).contains(&ty) {
-                    a += w * belief.cell_entropy((ty * g + tx) as usize);
-                }
-            }
-            around[(y * g + x) as usize] = a;
-        }
-    }
-    around
 }
 
 impl GainModel for MarsDomain<'_> {
@@ -146,7 +167,8 @@ impl GainModel for MarsDomain<'_> {
             seen: vec![0; cells * w],
             uv_stamp: vec![0; cells],
             uv_reads: vec![0; cells],
-            around: entropy_around(self.belief, &self.setting.kernel),
+            residual_stamp: vec![0; cells],
+            residual: vec![1.0; cells],
             camera_weight: self.setting.config.rock_density * rock / h0,
             uv_weight: uv / h0,
         }
@@ -159,6 +181,7 @@ impl GainModel for MarsDomain<'_> {
         if sketch.stamp == 0 {
             sketch.seen_stamp.fill(0);
             sketch.uv_stamp.fill(0);
+            sketch.residual_stamp.fill(0);
             sketch.stamp = 1;
         }
     }
@@ -183,7 +206,7 @@ impl GainModel for MarsDomain<'_> {
                         .zip(self.sketch_seen(sketch, cell))
                         .map(|(m, s)| (m & !s).count_ones())
                         .sum();
-                    value += f64::from(fresh) * sketch.around[cell];
+                    value += f64::from(fresh) * self.around(sketch, cell);
                 }
                 Estimate {
                     value: value * sketch.camera_weight,
@@ -193,7 +216,7 @@ impl GainModel for MarsDomain<'_> {
             Sensor::Uv => {
                 let value = self.setting.uv_cell(next).map_or(0.0, |cell| {
                     let reads = self.uv_reads(sketch, cell).min(60) as i32;
-                    sketch.around[cell] * sketch.uv_weight * 0.5f64.powi(reads)
+                    self.around(sketch, cell) * sketch.uv_weight * 0.5f64.powi(reads)
                 });
                 Estimate {
                     value,
@@ -223,16 +246,25 @@ impl GainModel for MarsDomain<'_> {
                         sketch.seen[cell * w..(cell + 1) * w]
                             .copy_from_slice(self.belief.seen_mask(cell));
                     }
+                    let mut fresh = 0u32;
                     for (s, m) in sketch.seen[cell * w..(cell + 1) * w]
                         .iter_mut()
                         .zip(&fc.mask)
                     {
+                        fresh += (m & !*s).count_ones();
                         *s |= m;
+                    }
+                    if fresh > 0 {
+                        let q = f64::from(fresh) * sketch.camera_weight;
+                        self.claim(sketch, cell, q);
                     }
                 }
             }
             Sensor::Uv => {
                 if let Some(cell) = self.setting.uv_cell(next) {
+                    let reads = self.uv_reads(sketch, cell).min(60) as i32;
+                    let q = sketch.uv_weight * 0.5f64.powi(reads);
+                    self.claim(sketch, cell, q);
                     if sketch.uv_stamp[cell] != sketch.stamp {
                         sketch.uv_stamp[cell] = sketch.stamp;
                         sketch.uv_reads[cell] = 0;

@@ -81,7 +81,9 @@ fn with_camera_confusion(
     }
     for (k, &f) in features.iter().enumerate() {
         let [z] = net.children(f) else {
-            return Err(bad("each feature needs exactly one observation child".into()));
+            return Err(bad(
+                "each feature needs exactly one observation child".into()
+            ));
         };
         let z = *z;
         if net.card(f) != 3 || net.card(z) != 3 {
@@ -146,7 +148,8 @@ impl MissionSetup {
         let rock = config.rock_cell_m;
         let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
         let width_m = f64::from(camera.width) * camera.ground_sampling_m;
-        let footprint_rock_cells = (width_m / rock).round().max(1.0) * (depth_m / rock).round().max(1.0);
+        let footprint_rock_cells =
+            (width_m / rock).round().max(1.0) * (depth_m / rock).round().max(1.0);
         let rock_density = match config.camera_model.detected_rocks_per_frame {
             None => config.rock_density,
             Some(n) if n.is_finite() && n >= 0.0 && n <= footprint_rock_cells => {
@@ -324,6 +327,8 @@ pub struct MissionLog {
     pub spent: u32,
     /// Rocks known at the end.
     pub rocks_known: usize,
+    /// Where the known rocks are, world metres.
+    pub rock_positions: Vec<(f64, f64)>,
     /// Where the time went.
     pub timings: MissionTimings,
 }
@@ -538,6 +543,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
             initial_entropy,
             spent: setup.config.budget - remaining,
             rocks_known: registry.len(),
+            rock_positions: registry.positions(),
             timings,
         }
     };

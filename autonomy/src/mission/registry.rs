@@ -30,6 +30,16 @@ impl RockRegistry {
         self.by_cell.values().map(Vec::len).sum()
     }
 
+    /// The world positions `(x, y)` of the known rocks, metres, ordered by cell.
+    pub fn positions(&self) -> Vec<(f64, f64)> {
+        let mut cells: Vec<_> = self.by_cell.iter().collect();
+        cells.sort_by_key(|(c, _)| **c);
+        cells
+            .into_iter()
+            .flat_map(|(_, rocks)| rocks.iter().map(|&(_, x, y)| (x, y)))
+            .collect()
+    }
+
     /// True when no rock is known.
     pub fn is_empty(&self) -> bool {
         self.by_cell.is_empty()
