@@ -19,6 +19,16 @@ fn the_default_mission_writes_a_summary_and_a_report() {
     let steps = doc["steps"].as_array().unwrap();
     assert_eq!(steps.len() as u64, doc["actions"].as_u64().unwrap());
     assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0);
+    // The mission shows the stack working: the camera is used and registers rocks, and the
+    // belief is clearly better than one that knows nothing.
+    assert!(doc["camera_actions"].as_u64().unwrap() >= 1, "{doc}");
+    assert!(doc["rocks_registered"].as_u64().unwrap() >= 1, "{doc}");
+    assert!(
+        doc["recognition_above_uniform"].as_f64().unwrap() >= 0.02,
+        "{doc}"
+    );
+    let reach = doc["reachable_share"].as_f64().unwrap();
+    assert!(reach > 0.0 && reach < 1.0, "{doc}");
     let png = std::fs::read(out.join("report.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(

@@ -17,7 +17,7 @@ fn open_lab(config: SimConfig, seed: u64, clearance_m: f64) -> MarsLab {
 
 #[test]
 fn a_forward_command_moves_the_rover_by_speed_times_time_less_the_acceleration_ramp() {
-    let mut lab = open_lab(SimConfig::default(), 1, 1.2);
+    let mut lab = open_lab(SimConfig::default(), 1, 1.0);
     let start = lab.true_pose();
     lab.command(Twist2 {
         vx_mps: 0.2,
@@ -41,7 +41,7 @@ fn a_forward_command_moves_the_rover_by_speed_times_time_less_the_acceleration_r
 
 #[test]
 fn sideways_and_turning_commands_follow_rep103_and_the_limits() {
-    let mut lab = open_lab(SimConfig::default(), 2, 1.2);
+    let mut lab = open_lab(SimConfig::default(), 2, 1.0);
     let start = lab.true_pose();
     // Left, at more than the top speed and yaw rate: saturated to 0.35 m/s and 1.2 rad/s.
     lab.command(Twist2 {

@@ -64,7 +64,8 @@ fn rocks_sit_on_the_2cm_grid_with_the_configured_density_and_features() {
         );
         valuable += usize::from(rock.valuable);
     }
-    assert_eq!(valuable, (0.01 * n).round() as usize);
+    let fraction = SimConfig::default().rocks.valuable_fraction;
+    assert_eq!(valuable, (fraction * n).round() as usize);
 }
 
 #[test]
