@@ -414,7 +414,7 @@ fn every_cell_of_an_open_map_is_reachable_and_ridges_are_not() {
     walled.restrict_motions(|pose, motion| walls.allows(pose, motion));
     let reach = walled.reachable_cells(start);
     let free = (0..32 * 32)
-        .filter(|&i| walls.free((i % 32) as i32, (i / 32) as i32))
+        .filter(|&i: &i32| walls.free(i % 32, i / 32))
         .count();
     assert_eq!(reach.iter().filter(|r| **r).count(), free);
     for (i, r) in reach.iter().enumerate() {

@@ -123,6 +123,7 @@ impl Default for MissionConfig {
                 ..MctsConfig::default()
             },
             imcts: ImctsConfig {
+                iterations: 100,
                 time_limit_s: Some(2.0),
                 ..ImctsConfig::default()
             },

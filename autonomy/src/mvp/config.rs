@@ -67,6 +67,7 @@ impl Default for MvpConfig {
                 ..MctsConfig::default()
             },
             imcts: ImctsConfig {
+                iterations: 100,
                 horizon: Some(3),
                 calibration_samples: 0,
                 ..ImctsConfig::default()
