@@ -83,7 +83,7 @@ pub enum RewardKind {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImctsConfig {
-    /// Iterations per decision (50); 0 for no iteration limit, with a time limit. The open Mars
+    /// Iterations per decision (40); 0 for no iteration limit, with a time limit. The open Mars
     /// study gains as much with 25 as with 100, the rooms world a little more with more
     /// (decision 0008).
     pub iterations: usize,
@@ -106,7 +106,7 @@ pub struct ImctsConfig {
 impl Default for ImctsConfig {
     fn default() -> Self {
         Self {
-            iterations: 50,
+            iterations: 40,
             time_limit_s: None,
             exploration: 0.05,
             calibration_samples: 20,
