@@ -101,6 +101,30 @@ fn bad_input_exits_with_two_and_names_the_problem() {
     assert_eq!(code, 2);
     assert!(err.contains("VARIABLE=VALUE"), "{err}");
 
+    // Two observations of one variable contradict or repeat each other: refused, not "last wins".
+    let (code, _, err) = continuum(&[
+        "bn",
+        "query",
+        MARS,
+        "--evidence",
+        "U=low",
+        "--evidence",
+        "U=high",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`U` is given more than once"), "{err}");
+    let (code, _, err) = continuum(&[
+        "bn",
+        "query",
+        MARS,
+        "--evidence",
+        "U=low",
+        "--soft",
+        "U=0.2,0.3,0.5",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("`U` is given more than once"), "{err}");
+
     let (code, _, err) = continuum(&["bn", "check", "no/such/file.bif"]);
     assert_eq!(code, 2);
     assert!(err.contains("no/such/file.bif"), "{err}");

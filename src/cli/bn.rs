@@ -141,8 +141,21 @@ fn query(args: &QueryArgs) -> Result<(), Failure> {
     let net = load(&args.file)?;
     let source = args.file.display().to_string();
     let mut evidence = Evidence::new();
+    let mut given: Vec<String> = Vec::new();
+    let mut once = |flag: &str, var: &str, text: &str| -> Result<(), Failure> {
+        let name = var.trim().to_string();
+        if given.contains(&name) {
+            return Err(anyhow!(
+                "{flag} {text}: evidence on `{name}` is given more than once (give each variable one observation)"
+            ))
+            .input();
+        }
+        given.push(name);
+        Ok(())
+    };
     for e in &args.evidence {
         let (var, state) = split_assignment(e)?;
+        once("--evidence", var, e)?;
         evidence
             .observe(&net, var, state)
             .with_context(|| format!("--evidence {e} for {source}"))
@@ -150,6 +163,7 @@ fn query(args: &QueryArgs) -> Result<(), Failure> {
     }
     for s in &args.soft {
         let (var, values) = split_assignment(s)?;
+        once("--soft", var, s)?;
         let values: Vec<f64> = values
             .split(',')
             .map(|v| {
