@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 
-use super::boxplot::{ensure_font, FONT};
+use super::boxplot::{ensure_font, FONT, PALETTE};
 
 /// One line of a panel: a name and its `(x, y)` points, x positive.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,15 +25,6 @@ pub struct Panel {
     /// The lines.
     pub series: Vec<Series>,
 }
-
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
 
 /// Draws the panels side by side (x logarithmic) to a PNG of 600 x 450 pixels per panel.
 ///
@@ -97,7 +88,7 @@ pub fn log_x_lines_png(
             .with_context(|| format!("drawing {}", path.display()))?;
         for s in &panel.series {
             let i = names.iter().position(|n| *n == s.name).unwrap_or(0);
-            let colour = COLOURS[i % COLOURS.len()];
+            let colour = PALETTE[i % PALETTE.len()];
             let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))

@@ -137,14 +137,7 @@ impl MarsConfig {
         if self.camera_cost == 0 || self.uv_cost == 0 {
             return bad("camera_cost", "sensor costs must be positive");
         }
-        if !(self.mcts.exploration.is_finite() && self.mcts.exploration >= 0.0) {
-            return bad("mcts.exploration", "must be finite and non-negative");
-        }
-        if self.greedy_samples == 0 || self.greedy_samples > 10_000 {
-            return bad("greedy_samples", "must be between 1 and 10000");
-        }
-        crate::plan::check_search_limits(self.mcts.iterations, self.mcts.time_limit_s, "mcts")
-            .and_then(|()| self.imcts.validate())
+        crate::plan::check_planners(self.greedy_samples, &self.mcts, &self.imcts)
             .map_err(|(key, reason)| ConfigError { key, reason })?;
         crate::belief::SpatialKernel::new(self.kernel).map_err(|e| ConfigError {
             key: "kernel",

@@ -133,14 +133,7 @@ impl MvpConfig {
         if !(self.alpha0.is_finite() && self.alpha0 > 0.0) {
             return bad("alpha0", "must be positive");
         }
-        if !(self.mcts.exploration.is_finite() && self.mcts.exploration >= 0.0) {
-            return bad("mcts.exploration", "must be finite and non-negative");
-        }
-        if self.greedy_samples == 0 || self.greedy_samples > 10_000 {
-            return bad("greedy_samples", "must be between 1 and 10000");
-        }
-        crate::plan::check_search_limits(self.mcts.iterations, self.mcts.time_limit_s, "mcts")
-            .and_then(|()| self.imcts.validate())
+        crate::plan::check_planners(self.greedy_samples, &self.mcts, &self.imcts)
             .map_err(|(key, reason)| MvpConfigError { key, reason })?;
         crate::belief::SpatialKernel::new(self.kernel).map_err(|e| MvpConfigError {
             key: "kernel",

@@ -126,7 +126,11 @@ impl ImctsConfig {
                 "must be finite and non-negative".into(),
             ));
         }
-        super::check_search_limits(self.iterations, self.time_limit_s, "imcts")?;
+        super::check_search_limits(
+            self.iterations,
+            self.time_limit_s,
+            ("imcts.iterations", "imcts.time_limit_s"),
+        )?;
         if self.calibration_samples > 10_000 {
             return Err(("imcts.calibration_samples", "must be at most 10000".into()));
         }
@@ -251,6 +255,22 @@ impl ImctsPlanner {
     }
 }
 
+/// The calibrated estimated gain of `action` from the sketch's state.
+fn calibrated<D: GainModel>(
+    domain: &D,
+    sketch: &D::Sketch,
+    factor: &[f64; ESTIMATE_CLASSES],
+    action: D::Action,
+) -> f64 {
+    let e = domain.estimate(sketch, action);
+    e.value * factor[e.class.min(ESTIMATE_CLASSES - 1)]
+}
+
+/// Gain per unit cost.
+fn rate<D: InfoDomain>(domain: &D, action: D::Action, gain: f64) -> f64 {
+    gain / domain.cost(action).max(f64::MIN_POSITIVE)
+}
+
 /// The feasible actions of a sketch with their calibrated gains, sorted so that the best gain per
 /// cost comes last (ties broken by the domain's order, earlier first).
 fn ranked<D: GainModel>(
@@ -262,15 +282,11 @@ fn ranked<D: GainModel>(
     domain.sketch_feasible(sketch, scratch);
     let mut out: Vec<(D::Action, f64)> = scratch
         .iter()
-        .map(|&a| {
-            let e = domain.estimate(sketch, a);
-            (a, e.value * factor[e.class.min(ESTIMATE_CLASSES - 1)])
-        })
+        .map(|&a| (a, calibrated(domain, sketch, factor, a)))
         .collect();
-    let rate = |(a, g): &(D::Action, f64)| g / domain.cost(*a).max(f64::MIN_POSITIVE);
     // Stable sort, ascending by rate, earlier actions after later ones among equals.
     out.reverse();
-    out.sort_by(|x, y| rate(x).total_cmp(&rate(y)));
+    out.sort_by(|x, y| rate(domain, x.0, x.1).total_cmp(&rate(domain, y.0, y.1)));
     out
 }
 
@@ -298,8 +314,7 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                     *gain = sampled[i].max(0.0);
                 }
             }
-            let rate = |(a, g): &(D::Action, f64)| g / domain.cost(*a).max(f64::MIN_POSITIVE);
-            untried.sort_by(|x, y| rate(x).total_cmp(&rate(y)));
+            untried.sort_by(|x, y| rate(domain, x.0, x.1).total_cmp(&rate(domain, y.0, y.1)));
         }
         if untried.len() == 1 {
             self.stats = ImctsStats {
@@ -312,7 +327,7 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
         }
         let best_rate = untried
             .iter()
-            .map(|(a, g)| g / domain.cost(*a).max(f64::MIN_POSITIVE))
+            .map(|&(a, g)| rate(domain, a, g))
             .fold(0.0, f64::max);
         let budget = domain.budget_left().max(f64::MIN_POSITIVE);
         let rate_scale = if best_rate > 1e-12 {
@@ -398,9 +413,8 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
                 domain.sketch_feasible(&sketch, &mut scratch);
                 let mut pick: Option<(D::Action, f64, f64)> = None;
                 for &a in &scratch {
-                    let e = domain.estimate(&sketch, a);
-                    let g = e.value * factor[e.class.min(ESTIMATE_CLASSES - 1)];
-                    let r = g / domain.cost(a).max(f64::MIN_POSITIVE);
+                    let g = calibrated(domain, &sketch, &factor, a);
+                    let r = rate(domain, a, g);
                     if pick.is_none_or(|(_, _, br)| r > br) {
                         pick = Some((a, g, r));
                     }

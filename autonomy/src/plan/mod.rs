@@ -39,41 +39,55 @@ pub fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
 
 /// Checks a search's stopping rule: a time limit, when given, is a positive number of seconds
 /// (at most a day), and without one the iteration count must be positive and at most 10^7.
-/// On error, the key (`{planner}.iterations` or `{planner}.time_limit_s`) and why.
+/// `keys` name the iteration and time-limit settings in errors; on error, the key and why.
 pub(crate) fn check_search_limits(
     iterations: usize,
     time_limit_s: Option<f64>,
-    planner: &'static str,
+    keys: (&'static str, &'static str),
 ) -> Result<(), (&'static str, String)> {
-    let key = |k: &str| -> &'static str {
-        match (planner, k) {
-            ("imcts", "iterations") => "imcts.iterations",
-            ("imcts", _) => "imcts.time_limit_s",
-            (_, "iterations") => "mcts.iterations",
-            _ => "mcts.time_limit_s",
-        }
-    };
+    let (iterations_key, time_key) = keys;
     if let Some(t) = time_limit_s {
         if !(t.is_finite() && t > 0.0 && t <= 86_400.0) {
             return Err((
-                key("time_limit_s"),
+                time_key,
                 "must be a positive number of seconds, at most a day".into(),
             ));
         }
     }
     if iterations == 0 && time_limit_s.is_none() {
         return Err((
-            key("iterations"),
+            iterations_key,
             "must be positive unless a time limit is given".into(),
         ));
     }
     if iterations > 10_000_000 {
         return Err((
-            key("iterations"),
+            iterations_key,
             "must be at most 10000000 (use a time limit for longer searches)".into(),
         ));
     }
     Ok(())
+}
+
+/// Checks the planner settings a study shares: Greedy's samples, the paper's MCTS and informed
+/// MCTS. On error, the key and why.
+pub(crate) fn check_planners(
+    greedy_samples: usize,
+    mcts: &MctsConfig,
+    imcts: &ImctsConfig,
+) -> Result<(), (&'static str, String)> {
+    if !(mcts.exploration.is_finite() && mcts.exploration >= 0.0) {
+        return Err(("mcts.exploration", "must be finite and non-negative".into()));
+    }
+    if greedy_samples == 0 || greedy_samples > 10_000 {
+        return Err(("greedy_samples", "must be between 1 and 10000".into()));
+    }
+    check_search_limits(
+        mcts.iterations,
+        mcts.time_limit_s,
+        ("mcts.iterations", "mcts.time_limit_s"),
+    )?;
+    imcts.validate()
 }
 
 /// What a study offers its planners: the current state of the mission (belief, pose, remaining
