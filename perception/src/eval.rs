@@ -327,7 +327,8 @@ pub fn score_frame(
     })
 }
 
-fn read_mask(path: &Path, frame: &Frame) -> Result<Vec<u8>, PerceptionError> {
+/// Reads the rock mask of a frame (8-bit grey, the frame's size).
+pub fn read_mask(path: &Path, frame: &Frame) -> Result<Vec<u8>, PerceptionError> {
     let mask = read_frame(path)?;
     if mask.encoding != PixelEncoding::Mono8 {
         return Err(PerceptionError::WrongChannels {

@@ -8,6 +8,7 @@ mod config;
 mod descriptors;
 mod error;
 mod eval;
+mod learned;
 mod levels;
 mod overlay;
 mod raster;
@@ -23,15 +24,16 @@ pub use config::{
 };
 pub use error::PerceptionError;
 pub use eval::{
-    camera_for, evaluate, score_frame, score_image, segmenter_for, summarise, truth_rocks,
+    camera_for, evaluate, read_mask, score_frame, score_image, segmenter_for, summarise, truth_rocks,
     CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock,
     LabelledSet, RockLabels, TruthRock,
 };
+pub use learned::{FeatureVector, SuperpixelModel, TrainConfig, Tree, TreeNode, FEATURES, FEATURE_NAMES};
 pub use levels::{Level, LevelThresholds};
 pub use overlay::{mask_frame, render_overlay};
 pub use raster::{read_frame, write_png};
 pub use rocks::{rock_ground_positions, FeatureLevels, PixelBox, RockDetection, RockFeatures};
-pub use segmenter::{RockSegmenter, Segmentation};
+pub use segmenter::{RockSegmenter, Segmentation, TrainingSamples};
 pub use superpixel::Superpixels;
 pub use uv::{uv_level, UvReading};
 

@@ -1,5 +1,7 @@
 //! The rock segmenter: superpixels, normalisation, descriptors, classification, rock instances.
 
+use std::sync::Arc;
+
 use hal::{CameraModel, Frame};
 use opencv::core::{Mat, Size, BORDER_DEFAULT};
 use opencv::imgproc;
@@ -7,7 +9,8 @@ use opencv::prelude::*;
 
 use crate::classify::{classify, GroundModel, SuperpixelClass};
 use crate::config::{FeatureThresholds, PerceptionConfig, RockConfig};
-use crate::descriptors::describe;
+use crate::descriptors::{describe, Descriptors};
+use crate::learned::{self, FeatureVector, SuperpixelModel};
 use crate::error::{CvContext as _, PerceptionError};
 use crate::raster::{bgr_mat, check_colour_frame};
 use crate::rocks::{instances, Measure, RockDetection};
@@ -151,6 +154,18 @@ struct Working {
 pub struct RockSegmenter {
     config: PerceptionConfig,
     ground: Option<(GroundModel, u32, u32)>,
+    learned: Option<Arc<SuperpixelModel>>,
+}
+
+/// The superpixels of one labelled frame as training samples.
+#[derive(Debug, Clone, Default)]
+pub struct TrainingSamples {
+    /// The features of each superpixel.
+    pub features: Vec<FeatureVector>,
+    /// The fraction of each superpixel's pixels that the mask calls rock.
+    pub rock_fraction: Vec<f32>,
+    /// Each superpixel's pixels.
+    pub pixels: Vec<u32>,
 }
 
 impl RockSegmenter {
@@ -160,6 +175,7 @@ impl RockSegmenter {
         let mut segmenter = Self {
             config,
             ground: None,
+            learned: None,
         };
         if let Some(frame) = ground {
             check_colour_frame(frame, "ground frame")?;
@@ -169,6 +185,80 @@ impl RockSegmenter {
             segmenter.ground = Some((GroundModel::from_training(&desc), frame.width, frame.height));
         }
         Ok(segmenter)
+    }
+
+    /// This segmenter with a learned superpixel classifier in place of the thresholds (the
+    /// thresholds still tell shadow from ground among the superpixels it does not call rock).
+    pub fn with_model(mut self, model: SuperpixelModel) -> Result<Self, PerceptionError> {
+        model.check()?;
+        self.learned = Some(Arc::new(model));
+        Ok(self)
+    }
+
+    /// The learned classifier in use, if any.
+    pub fn model(&self) -> Option<&SuperpixelModel> {
+        self.learned.as_deref()
+    }
+
+    /// The superpixels of a frame as training samples against its rock mask (one byte per
+    /// frame pixel, non-zero for rock).
+    pub fn training_samples(
+        &self,
+        frame: &Frame,
+        mask: &[u8],
+    ) -> Result<TrainingSamples, PerceptionError> {
+        check_colour_frame(frame, "frame")?;
+        if mask.len() != frame.width as usize * frame.height as usize {
+            return Err(PerceptionError::InvalidFrame {
+                detail: format!(
+                    "a mask of {} pixels for a frame of {}x{}",
+                    mask.len(),
+                    frame.width,
+                    frame.height
+                ),
+            });
+        }
+        let (_, sp, desc, model) = self.describe_frame(frame)?;
+        let features = learned::features(&desc, &model, sp.height);
+        let mut rock = vec![0u32; sp.count];
+        let mut pixels = vec![0u32; sp.count];
+        let d = self.config.slic.downscale.max(1) as usize;
+        let fw = frame.width as usize;
+        for y in 0..sp.height {
+            for x in 0..sp.width {
+                let l = sp.labels[y * sp.width + x] as usize;
+                let m = mask[(y * d).min(frame.height as usize - 1) * fw + (x * d).min(fw - 1)];
+                pixels[l] += 1;
+                rock[l] += u32::from(m != 0);
+            }
+        }
+        let rock_fraction = rock
+            .iter()
+            .zip(&pixels)
+            .map(|(&r, &p)| r as f32 / p.max(1) as f32)
+            .collect();
+        Ok(TrainingSamples {
+            features,
+            rock_fraction,
+            pixels,
+        })
+    }
+
+    /// Superpixels, descriptors and the ground model of a frame.
+    fn describe_frame(
+        &self,
+        frame: &Frame,
+    ) -> Result<(Working, Superpixels, Descriptors, GroundModel), PerceptionError> {
+        let config = &self.config;
+        let work = self.prepare(frame)?;
+        let sp = superpixel::compute(&work.lab, work.width, work.height, &config.slic)?;
+        let desc = describe(&work.bgr, &sp, &config.classify, config.slic.downscale)?;
+        let own = GroundModel::self_calibrated(&desc, &config.classify);
+        let model = match &self.ground {
+            Some((trained, _, _)) => trained.recentred_on(&own),
+            None => own,
+        };
+        Ok((work, sp, desc, model))
     }
 
     /// The configuration in use.
@@ -221,15 +311,18 @@ impl RockSegmenter {
             }
         }
         let config = &self.config;
-        let work = self.prepare(frame)?;
-        let sp = superpixel::compute(&work.lab, work.width, work.height, &config.slic)?;
-        let desc = describe(&work.bgr, &sp, &config.classify, config.slic.downscale)?;
-        let own = GroundModel::self_calibrated(&desc, &config.classify);
-        let model = match &self.ground {
-            Some((trained, _, _)) => trained.recentred_on(&own),
-            None => own,
-        };
-        let classes = classify(&desc, &model, &config.classify);
+        let (work, sp, desc, model) = self.describe_frame(frame)?;
+        let mut classes = classify(&desc, &model, &config.classify);
+        if let Some(learned) = &self.learned {
+            let features = learned::features(&desc, &model, sp.height);
+            for (class, x) in classes.iter_mut().zip(&features) {
+                if learned.probability(x) >= learned.threshold {
+                    *class = SuperpixelClass::Rock;
+                } else if *class == SuperpixelClass::Rock {
+                    *class = SuperpixelClass::Ground;
+                }
+            }
+        }
         let mask = rock_mask(
             &sp,
             &classes,

@@ -9,6 +9,7 @@ mod mission;
 mod perceive;
 mod ros2;
 mod sim;
+mod train;
 
 use clap::{Parser, Subcommand};
 

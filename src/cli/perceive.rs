@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use perception::{
     read_frame, render_overlay, rock_ground_positions, score_image, segmenter_for, summarise,
     uv_level, write_png, CameraModel, LabelledSet, PerceptionConfig, PerceptionError, Pose2,
-    RockSegmenter, SlicConfig,
+    RockSegmenter, SlicConfig, TrainConfig,
 };
 
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -53,10 +53,10 @@ pub struct PerceiveArgs {
 
 /// Settings shared by both forms.
 #[derive(Debug, Args)]
-struct CommonArgs {
+pub(super) struct CommonArgs {
     /// Ground sampling distance of the camera, millimetres of ground per pixel.
     #[arg(long, default_value_t = DEFAULT_GSD_MM)]
-    gsd_mm: f64,
+    pub(super) gsd_mm: f64,
     /// A TOML file with the keys of `perception::PerceptionConfig` (unknown keys are errors).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -71,6 +71,30 @@ enum PerceiveCommand {
     /// Evaluate on a labelled set (see docs/perception.md): pixel IoU, rock precision and recall,
     /// feature accuracy.
     Eval(EvalArgs),
+    /// Train a superpixel classifier on labelled sets, with a k-fold held-out evaluation.
+    Train(TrainArgs),
+}
+
+#[derive(Debug, Args)]
+pub(super) struct TrainArgs {
+    /// Labelled sets' folders (the layout of `perceive eval`).
+    #[arg(required = true)]
+    pub(super) dirs: Vec<PathBuf>,
+    /// Where to write the model (JSON).
+    #[arg(long)]
+    pub(super) out: PathBuf,
+    /// Folds of the held-out evaluation (frames split by name order, frame i in fold i mod K);
+    /// 0 or 1 skips it.
+    #[arg(long, default_value_t = 5)]
+    pub(super) folds: usize,
+    /// Boosting rounds.
+    #[arg(long, default_value_t = TrainConfig::default().rounds)]
+    pub(super) rounds: usize,
+    /// Depth of each tree.
+    #[arg(long, default_value_t = TrainConfig::default().depth)]
+    pub(super) depth: usize,
+    #[command(flatten)]
+    pub(super) common: CommonArgs,
 }
 
 #[derive(Debug, Args)]
@@ -91,19 +115,20 @@ struct EvalArgs {
 pub fn run(args: PerceiveArgs) -> Result<(), Failure> {
     match &args.command {
         Some(PerceiveCommand::Eval(eval_args)) => eval(eval_args),
+        Some(PerceiveCommand::Train(train_args)) => super::train::train(train_args),
         None => perceive(&args),
     }
 }
 
 /// Perception errors are the input's fault, except OpenCV failing.
-fn classify<T>(result: Result<T, PerceptionError>) -> Result<T, Failure> {
+pub(super) fn classify<T>(result: Result<T, PerceptionError>) -> Result<T, Failure> {
     match result {
         Err(e @ PerceptionError::OpenCv { .. }) => Err(e).runtime(),
         other => other.input(),
     }
 }
 
-fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failure> {
+pub(super) fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failure> {
     let mut config = match &common.config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -306,7 +331,7 @@ fn perceive(args: &PerceiveArgs) -> Result<(), Failure> {
 }
 
 /// Names the file in an input failure's message.
-fn with_context(failure: Failure, path: &Path) -> Failure {
+pub(super) fn with_context(failure: Failure, path: &Path) -> Failure {
     let message = failure.error.to_string();
     if message.contains(&path.display().to_string()) {
         failure

@@ -1,0 +1,596 @@
+//! A superpixel classifier learned from labelled frames: gradient-boosted regression trees on
+//! the descriptors the threshold classifier already computes, their z-scores against the
+//! frame's ground model, and the same averaged over each superpixel's neighbours.
+//!
+//! Why by hand: the model is a few hundred depth-limited trees over about forty features,
+//! trained in seconds on tens of thousands of superpixels; what it needs from a library is
+//! quantile binning, second-order (Newton) leaves and a JSON form that the rover can load with
+//! `serde`. The Rust ML crates either lack boosting (linfa's trees are single CART trees) or
+//! pull in a BLAS for no gain at this size, so the ~300 lines below are the smaller dependency.
+//! Decision record: `docs/decisions/0010-learned-superpixel-classifier.md`.
+//!
+//! Features are relative to the frame wherever possible (robust z-scores against the frame's
+//! own ground model, ranks within the frame), so that one model serves frames of different
+//! exposure, white balance and scale; none needs metres.
+
+use serde::{Deserialize, Serialize};
+
+use crate::classify::GroundModel;
+use crate::descriptors::{Descriptors, SpStats, BINS};
+use crate::error::PerceptionError;
+
+/// Features per superpixel.
+pub const FEATURES: usize = 40;
+
+/// The names of the features, in order (stored in a model to check it fits this code).
+pub const FEATURE_NAMES: [&str; FEATURES] = [
+    "intensity",
+    "texture",
+    "edges",
+    "lab_l",
+    "lab_a",
+    "lab_b",
+    "chroma_r",
+    "chroma_g",
+    "z_intensity",
+    "z_texture",
+    "z_edges",
+    "z_lab_a",
+    "z_lab_b",
+    "z_histogram",
+    "z_chroma",
+    "dissimilarity",
+    "shade_dissimilarity",
+    "row",
+    "hist_spread",
+    "raw_luma_ratio",
+    "intensity_rank",
+    "texture_rank",
+    "n1_z_intensity",
+    "n1_z_texture",
+    "n1_z_edges",
+    "n1_z_lab_b",
+    "n1_dissimilarity",
+    "n1_intensity_contrast",
+    "n2_z_intensity",
+    "n2_z_texture",
+    "n2_z_edges",
+    "n2_z_lab_b",
+    "n2_dissimilarity",
+    "n2_intensity_contrast",
+    "n1_texture_contrast",
+    "n2_texture_contrast",
+    "n1_edges_contrast",
+    "size",
+    "n1_spread",
+    "z_hist_spread",
+];
+
+/// The features of one superpixel.
+pub type FeatureVector = [f32; FEATURES];
+
+fn hist_spread(s: &SpStats) -> f32 {
+    let centres = (0..BINS).map(|b| (b as f32 + 0.5) / BINS as f32);
+    let mean: f32 = s.hist.iter().zip(centres.clone()).map(|(h, c)| h * c).sum();
+    let var: f32 = s
+        .hist
+        .iter()
+        .zip(centres)
+        .map(|(h, c)| h * (c - mean) * (c - mean))
+        .sum();
+    var.max(0.0).sqrt()
+}
+
+/// Ranks of `values` within the frame, 0 (lowest) to 1 (highest).
+fn ranks(values: &[f32]) -> Vec<f32> {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let mut out = vec![0.0; values.len()];
+    let denom = (values.len().max(2) - 1) as f32;
+    for (r, &i) in order.iter().enumerate() {
+        out[i] = r as f32 / denom;
+    }
+    out
+}
+
+/// Boundary-weighted means of per-superpixel values over the neighbours (ring 1) and over the
+/// neighbours' neighbours (ring 2, the superpixel itself excluded).
+fn neighbour_means(desc: &Descriptors, values: &[[f32; 6]]) -> (Vec<[f32; 6]>, Vec<[f32; 6]>) {
+    let k = values.len();
+    let mut ring1 = vec![[0.0f32; 6]; k];
+    for i in 0..k {
+        let mut total = 0.0f32;
+        let mut acc = [0.0f32; 6];
+        for &(j, len) in &desc.adjacency[i] {
+            let w = len as f32;
+            total += w;
+            for (a, v) in acc.iter_mut().zip(&values[j as usize]) {
+                *a += w * v;
+            }
+        }
+        ring1[i] = if total > 0.0 {
+            acc.map(|a| a / total)
+        } else {
+            values[i]
+        };
+    }
+    let mut ring2 = vec![[0.0f32; 6]; k];
+    for i in 0..k {
+        let mut total = 0.0f32;
+        let mut acc = [0.0f32; 6];
+        for &(j, len) in &desc.adjacency[i] {
+            let w = len as f32;
+            total += w;
+            for (a, v) in acc.iter_mut().zip(&ring1[j as usize]) {
+                *a += w * v;
+            }
+        }
+        ring2[i] = if total > 0.0 {
+            acc.map(|a| a / total)
+        } else {
+            ring1[i]
+        };
+    }
+    (ring1, ring2)
+}
+
+/// The features of every superpixel of a frame whose working image is `height` rows high.
+pub fn features(desc: &Descriptors, model: &GroundModel, height: usize) -> Vec<FeatureVector> {
+    let k = desc.stats.len();
+    let z: Vec<_> = desc.stats.iter().map(|s| model.z_scores(s)).collect();
+    let dis: Vec<f32> = desc.stats.iter().map(|s| model.dissimilarity(s)).collect();
+    let raw: Vec<f32> = desc
+        .stats
+        .iter()
+        .zip(&desc.gain)
+        .map(|(s, &g)| if g > 0.0 { s.intensity / g } else { 0.0 })
+        .collect();
+    let mut sorted = raw.clone();
+    sorted.sort_by(f32::total_cmp);
+    let median_raw = sorted.get(sorted.len() / 2).copied().unwrap_or(1.0).max(1e-3);
+    let intensity: Vec<f32> = desc.stats.iter().map(|s| s.intensity).collect();
+    let texture: Vec<f32> = desc.stats.iter().map(|s| s.texture).collect();
+    let spread: Vec<f32> = desc.stats.iter().map(hist_spread).collect();
+    let mut sorted_spread = spread.clone();
+    sorted_spread.sort_by(f32::total_cmp);
+    let median_spread = sorted_spread.get(k / 2).copied().unwrap_or(0.0);
+    let mad_spread = {
+        let mut d: Vec<f32> = spread.iter().map(|s| (s - median_spread).abs()).collect();
+        d.sort_by(f32::total_cmp);
+        (1.4826 * d.get(k / 2).copied().unwrap_or(0.0)).max(1e-3)
+    };
+    let intensity_rank = ranks(&intensity);
+    let texture_rank = ranks(&texture);
+    let mean_count = desc.stats.iter().map(|s| s.count as f32).sum::<f32>() / k.max(1) as f32;
+    let context: Vec<[f32; 6]> = (0..k)
+        .map(|i| {
+            [
+                z[i].intensity,
+                z[i].texture,
+                z[i].edges,
+                z[i].lab_b,
+                dis[i],
+                desc.stats[i].intensity,
+            ]
+        })
+        .collect();
+    let (ring1, ring2) = neighbour_means(desc, &context);
+    let spread_ctx: Vec<[f32; 6]> = (0..k)
+        .map(|i| [spread[i], texture[i], desc.stats[i].edges, 0.0, 0.0, 0.0])
+        .collect();
+    let (spread1, spread2) = neighbour_means(desc, &spread_ctx);
+    let h = height.max(1) as f32;
+    (0..k)
+        .map(|i| {
+            let s = &desc.stats[i];
+            [
+                s.intensity,
+                s.texture,
+                s.edges,
+                s.lab[0],
+                s.lab[1],
+                s.lab[2],
+                s.chroma[0],
+                s.chroma[1],
+                z[i].intensity,
+                z[i].texture,
+                z[i].edges,
+                z[i].lab_a,
+                z[i].lab_b,
+                z[i].histogram,
+                z[i].chroma,
+                dis[i],
+                model.shade_dissimilarity(s),
+                s.centroid.1 / h,
+                spread[i],
+                raw[i] / median_raw,
+                intensity_rank[i],
+                texture_rank[i],
+                ring1[i][0],
+                ring1[i][1],
+                ring1[i][2],
+                ring1[i][3],
+                ring1[i][4],
+                s.intensity - ring1[i][5],
+                ring2[i][0],
+                ring2[i][1],
+                ring2[i][2],
+                ring2[i][3],
+                ring2[i][4],
+                s.intensity - ring2[i][5],
+                texture[i] - spread1[i][1],
+                texture[i] - spread2[i][1],
+                s.edges - spread1[i][2],
+                s.count as f32 / mean_count.max(1.0),
+                spread[i] - spread1[i][0],
+                (spread[i] - median_spread) / mad_spread,
+            ]
+        })
+        .collect()
+}
+
+/// One node of a regression tree: a split (`feature < threshold` goes left) or a leaf.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TreeNode {
+    /// The feature split on; `None` for a leaf.
+    pub feature: Option<u16>,
+    /// The split value.
+    pub threshold: f32,
+    /// Index of the left child (`feature < threshold`).
+    pub left: u32,
+    /// Index of the right child.
+    pub right: u32,
+    /// A leaf's contribution to the log-odds.
+    pub value: f32,
+}
+
+/// A regression tree, its root first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tree {
+    /// The nodes.
+    pub nodes: Vec<TreeNode>,
+}
+
+impl Tree {
+    fn predict(&self, x: &FeatureVector) -> f32 {
+        let mut i = 0usize;
+        // A tree's depth is bounded by its node count; a corrupt child index ends the walk.
+        for _ in 0..self.nodes.len() {
+            let Some(node) = self.nodes.get(i) else {
+                return 0.0;
+            };
+            match node.feature {
+                None => return node.value,
+                Some(f) => {
+                    let v = x.get(usize::from(f)).copied().unwrap_or(0.0);
+                    i = if v < node.threshold {
+                        node.left
+                    } else {
+                        node.right
+                    } as usize;
+                }
+            }
+        }
+        0.0
+    }
+}
+
+/// How a model is trained.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Boosting rounds (trees).
+    pub rounds: usize,
+    /// Depth of each tree.
+    pub depth: usize,
+    /// Shrinkage of each tree's leaves.
+    pub learning_rate: f32,
+    /// L2 penalty on leaf values (XGBoost's lambda).
+    pub l2: f32,
+    /// Smallest sum of Hessians in a child.
+    pub min_child_weight: f32,
+    /// Candidate thresholds per feature (quantiles of the training values).
+    pub bins: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            rounds: 200,
+            depth: 4,
+            learning_rate: 0.1,
+            l2: 1.0,
+            min_child_weight: 5.0,
+            bins: 48,
+        }
+    }
+}
+
+/// A learned superpixel classifier: `P(rock) = sigmoid(base + sum of the trees)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuperpixelModel {
+    /// The feature names this model was trained on, in order.
+    pub features: Vec<String>,
+    /// The log-odds before any tree.
+    pub base: f32,
+    /// A superpixel is rock when its probability reaches this.
+    pub threshold: f32,
+    /// The trees.
+    pub trees: Vec<Tree>,
+    /// What it was trained on (free text: sets, frames, superpixels).
+    #[serde(default)]
+    pub trained_on: String,
+}
+
+fn sigmoid(x: f32) -> f32 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+impl SuperpixelModel {
+    /// Checks that the model fits this code's features and is well formed.
+    pub fn check(&self) -> Result<(), PerceptionError> {
+        let bad = |detail: String| PerceptionError::InvalidConfig {
+            key: "classify.model".to_string(),
+            detail,
+        };
+        if self.features.len() != FEATURES
+            || self.features.iter().zip(FEATURE_NAMES).any(|(a, b)| a != b)
+        {
+            return Err(bad(format!(
+                "the model's {} features are not this version's {FEATURES} (retrain it with \
+                 `continuum perceive train`)",
+                self.features.len()
+            )));
+        }
+        if !(self.base.is_finite() && self.threshold.is_finite()) {
+            return Err(bad("base or threshold is not finite".to_string()));
+        }
+        for (t, tree) in self.trees.iter().enumerate() {
+            if tree.nodes.is_empty() {
+                return Err(bad(format!("tree {t} has no nodes")));
+            }
+            for node in &tree.nodes {
+                let children_ok = node.feature.is_none()
+                    || ((node.left as usize) < tree.nodes.len()
+                        && (node.right as usize) < tree.nodes.len());
+                if !children_ok
+                    || node.feature.is_some_and(|f| usize::from(f) >= FEATURES)
+                    || !node.value.is_finite()
+                    || node.threshold.is_nan()
+                {
+                    return Err(bad(format!("tree {t} has a malformed node")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `P(rock)` of a superpixel.
+    pub fn probability(&self, x: &FeatureVector) -> f32 {
+        let logit = self.base + self.trees.iter().map(|t| t.predict(x)).sum::<f32>();
+        sigmoid(logit)
+    }
+
+    /// Trains on superpixels with their labels (true for rock) and weights.
+    pub fn train(
+        samples: &[FeatureVector],
+        labels: &[bool],
+        weights: &[f32],
+        config: &TrainConfig,
+        trained_on: String,
+    ) -> Result<Self, PerceptionError> {
+        let n = samples.len();
+        if n == 0 || labels.len() != n || weights.len() != n {
+            return Err(PerceptionError::InvalidConfig {
+                key: "train".to_string(),
+                detail: format!(
+                    "{n} samples, {} labels and {} weights: nothing to learn from",
+                    labels.len(),
+                    weights.len()
+                ),
+            });
+        }
+        let bins = config.bins.clamp(2, 255);
+        // Quantile cut points per feature and the bin of every sample.
+        let mut cuts: Vec<Vec<f32>> = Vec::with_capacity(FEATURES);
+        let mut binned = vec![0u8; n * FEATURES];
+        for f in 0..FEATURES {
+            let mut values: Vec<f32> = samples.iter().map(|x| x[f]).collect();
+            values.sort_by(f32::total_cmp);
+            let mut c: Vec<f32> = (1..bins)
+                .map(|q| values[(q * n / bins).min(n - 1)])
+                .collect();
+            c.dedup();
+            for (i, x) in samples.iter().enumerate() {
+                binned[i * FEATURES + f] = c.partition_point(|&t| t <= x[f]) as u8;
+            }
+            cuts.push(c);
+        }
+        let positive: f32 = labels
+            .iter()
+            .zip(weights)
+            .map(|(&l, &w)| if l { w } else { 0.0 })
+            .sum();
+        let total: f32 = weights.iter().sum();
+        let p0 = (positive / total.max(f32::MIN_POSITIVE)).clamp(1e-4, 1.0 - 1e-4);
+        let base = (p0 / (1.0 - p0)).ln();
+        let mut logit = vec![base; n];
+        let mut grad = vec![0f32; n];
+        let mut hess = vec![0f32; n];
+        let mut trees = Vec::with_capacity(config.rounds);
+        let all: Vec<u32> = (0..n as u32).collect();
+        for _ in 0..config.rounds {
+            for i in 0..n {
+                let p = sigmoid(logit[i]);
+                let y = if labels[i] { 1.0 } else { 0.0 };
+                grad[i] = weights[i] * (p - y);
+                hess[i] = weights[i] * (p * (1.0 - p)).max(1e-6);
+            }
+            let mut tree = Tree { nodes: Vec::new() };
+            let grower = Grower {
+                binned: &binned,
+                cuts: &cuts,
+                grad: &grad,
+                hess: &hess,
+                config,
+            };
+            grower.grow(&mut tree, all.clone(), 0);
+            for (i, x) in samples.iter().enumerate() {
+                logit[i] += tree.predict(x);
+            }
+            trees.push(tree);
+        }
+        Ok(Self {
+            features: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
+            base,
+            threshold: 0.5,
+            trees,
+            trained_on,
+        })
+    }
+}
+
+struct Grower<'a> {
+    binned: &'a [u8],
+    cuts: &'a [Vec<f32>],
+    grad: &'a [f32],
+    hess: &'a [f32],
+    config: &'a TrainConfig,
+}
+
+impl Grower<'_> {
+    /// Grows the subtree of `rows` at `depth`; returns its node index.
+    fn grow(&self, tree: &mut Tree, rows: Vec<u32>, depth: usize) -> u32 {
+        let lambda = self.config.l2;
+        let (g, h) = rows.iter().fold((0f32, 0f32), |(g, h), &r| {
+            (g + self.grad[r as usize], h + self.hess[r as usize])
+        });
+        let index = tree.nodes.len() as u32;
+        tree.nodes.push(TreeNode {
+            feature: None,
+            threshold: 0.0,
+            left: 0,
+            right: 0,
+            value: -g / (h + lambda) * self.config.learning_rate,
+        });
+        if depth >= self.config.depth || h < 2.0 * self.config.min_child_weight {
+            return index;
+        }
+        let parent = g * g / (h + lambda);
+        let mut best: Option<(f32, usize, usize)> = None;
+        let mut hist_g = [0f32; 256];
+        let mut hist_h = [0f32; 256];
+        for f in 0..FEATURES {
+            let nb = self.cuts[f].len() + 1;
+            if nb < 2 {
+                continue;
+            }
+            hist_g[..nb].fill(0.0);
+            hist_h[..nb].fill(0.0);
+            for &r in &rows {
+                let b = usize::from(self.binned[r as usize * FEATURES + f]);
+                hist_g[b] += self.grad[r as usize];
+                hist_h[b] += self.hess[r as usize];
+            }
+            let (mut gl, mut hl) = (0f32, 0f32);
+            for b in 0..nb - 1 {
+                gl += hist_g[b];
+                hl += hist_h[b];
+                let (gr, hr) = (g - gl, h - hl);
+                if hl < self.config.min_child_weight || hr < self.config.min_child_weight {
+                    continue;
+                }
+                let gain = gl * gl / (hl + lambda) + gr * gr / (hr + lambda) - parent;
+                if gain > 1e-6 && best.is_none_or(|(bg, _, _)| gain > bg) {
+                    best = Some((gain, f, b));
+                }
+            }
+        }
+        let Some((_, f, b)) = best else {
+            return index;
+        };
+        let (left, right): (Vec<u32>, Vec<u32>) = rows
+            .into_iter()
+            .partition(|&r| usize::from(self.binned[r as usize * FEATURES + f]) <= b);
+        let l = self.grow(tree, left, depth + 1);
+        let r = self.grow(tree, right, depth + 1);
+        let node = &mut tree.nodes[index as usize];
+        node.feature = Some(f as u16);
+        // Bin `b` holds the values below cut `b`: `x < cuts[b]` goes left.
+        node.threshold = self.cuts[f][b];
+        node.left = l;
+        node.right = r;
+        index
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn boosting_learns_an_interaction_no_single_threshold_separates() {
+        // Rock when feature 0 and feature 1 are both high or both low (an XOR of two halves):
+        // no one split separates it, a depth-2 tree does.
+        let mut samples = Vec::new();
+        let mut labels = Vec::new();
+        for i in 0..40 {
+            for j in 0..40 {
+                let mut x = [0f32; FEATURES];
+                x[0] = i as f32 / 40.0;
+                x[1] = j as f32 / 40.0;
+                x[5] = ((i * 7 + j * 13) % 17) as f32; // noise
+                labels.push((x[0] < 0.5) == (x[1] < 0.5));
+                samples.push(x);
+            }
+        }
+        let weights = vec![1.0; samples.len()];
+        let config = TrainConfig {
+            rounds: 30,
+            depth: 2,
+            ..TrainConfig::default()
+        };
+        let model =
+            SuperpixelModel::train(&samples, &labels, &weights, &config, String::new()).unwrap();
+        model.check().unwrap();
+        let correct = samples
+            .iter()
+            .zip(&labels)
+            .filter(|(x, &l)| (model.probability(x) >= 0.5) == l)
+            .count();
+        assert!(
+            correct as f64 >= 0.98 * samples.len() as f64,
+            "{correct} of {}",
+            samples.len()
+        );
+        // And the JSON form predicts the same.
+        let text = serde_json::to_string(&model).unwrap();
+        let back: SuperpixelModel = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.probability(&samples[3]), model.probability(&samples[3]));
+    }
+
+    #[test]
+    fn a_malformed_model_is_refused() {
+        let mut model = SuperpixelModel {
+            features: FEATURE_NAMES.iter().map(|s| s.to_string()).collect(),
+            base: 0.0,
+            threshold: 0.5,
+            trees: vec![Tree {
+                nodes: vec![TreeNode {
+                    feature: Some(0),
+                    threshold: 0.5,
+                    left: 7,
+                    right: 0,
+                    value: 0.0,
+                }],
+            }],
+            trained_on: String::new(),
+        };
+        assert!(model.check().is_err());
+        model.trees[0].nodes[0].left = 0;
+        assert!(model.check().is_ok());
+        model.features.pop();
+        assert!(model.check().is_err());
+    }
+}

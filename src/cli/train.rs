@@ -1,0 +1,168 @@
+//! `continuum perceive train DIR... --out model.json`: a superpixel classifier learned from
+//! labelled sets, with a k-fold evaluation on frames it was not trained on.
+
+use std::io::Write as _;
+
+use anyhow::Context as _;
+use indicatif::{ProgressBar, ProgressStyle};
+use perception::{
+    read_frame, read_mask, score_image, segmenter_for, summarise, EvalReport, LabelledImage,
+    LabelledSet, RockSegmenter, SuperpixelModel, TrainConfig, TrainingSamples,
+};
+
+use super::perceive::{classify, load_config, with_context, TrainArgs};
+use super::{Failure, InputError as _, RuntimeError as _};
+
+/// A superpixel is a rock sample when at least this share of its pixels is rock in the mask;
+/// superpixels between `1 - MIXED` and `MIXED` straddle an outline and are left out.
+const MIXED: f32 = 0.7;
+
+struct Frame {
+    set: usize,
+    image: LabelledImage,
+    samples: TrainingSamples,
+}
+
+fn progress(len: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what}, eta {{eta}}"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Trains on the frames whose index `keep` accepts.
+fn fit(
+    frames: &[Frame],
+    keep: impl Fn(usize) -> bool,
+    config: &TrainConfig,
+    trained_on: String,
+) -> Result<SuperpixelModel, Failure> {
+    let (mut x, mut y, mut w) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, frame) in frames.iter().enumerate() {
+        if !keep(i) {
+            continue;
+        }
+        let s = &frame.samples;
+        let mean = s.pixels.iter().map(|&p| p as f32).sum::<f32>() / s.pixels.len().max(1) as f32;
+        for ((f, &r), &p) in s.features.iter().zip(&s.rock_fraction).zip(&s.pixels) {
+            if r > 1.0 - MIXED && r < MIXED {
+                continue;
+            }
+            x.push(*f);
+            y.push(r >= MIXED);
+            // Each frame weighs as much as any other, each superpixel by its pixels.
+            w.push(p as f32 / mean.max(1.0) / s.pixels.len().max(1) as f32 * 1000.0);
+        }
+    }
+    classify(SuperpixelModel::train(&x, &y, &w, config, trained_on))
+}
+
+fn line(report: &EvalReport) -> String {
+    format!(
+        "pixel IoU {:.3} (mean per image {:.3}); rocks: precision {:.3}, recall {:.3}",
+        report.pixel_iou, report.mean_image_iou, report.precision, report.recall
+    )
+}
+
+/// Runs `continuum perceive train`.
+pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
+    let config = load_config(&args.common)?;
+    let gsd_m = args.common.gsd_mm * 1e-3;
+    let train_config = TrainConfig {
+        rounds: args.rounds,
+        depth: args.depth,
+        ..TrainConfig::default()
+    };
+    if !(1..=5000).contains(&args.rounds) || !(1..=12).contains(&args.depth) {
+        return Err(anyhow::anyhow!(
+            "--rounds must be in 1..=5000 and --depth in 1..=12"
+        ))
+        .input();
+    }
+    let mut sets = Vec::new();
+    let mut segmenters: Vec<RockSegmenter> = Vec::new();
+    for dir in &args.dirs {
+        let set = classify(LabelledSet::open(dir))?;
+        segmenters.push(classify(segmenter_for(&set, config))?);
+        sets.push(set);
+    }
+    let total: usize = sets.iter().map(|s| s.images.len()).sum();
+    let bar = progress(total, "frames described");
+    let mut frames = Vec::with_capacity(total);
+    for (k, set) in sets.iter().enumerate() {
+        for image in &set.images {
+            let frame = classify(read_frame(&image.image))?;
+            let mask = classify(read_mask(&image.mask, &frame))?;
+            let samples = classify(segmenters[k].training_samples(&frame, &mask))
+                .map_err(|f| with_context(f, &image.image))?;
+            frames.push(Frame {
+                set: k,
+                image: image.clone(),
+                samples,
+            });
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    let superpixels: usize = frames.iter().map(|f| f.samples.pixels.len()).sum();
+    writeln!(
+        out,
+        "{} frames from {} sets, {superpixels} superpixels",
+        frames.len(),
+        sets.len()
+    )
+    .runtime()?;
+    if args.folds >= 2 {
+        let folds = args.folds.min(frames.len());
+        let bar = progress(folds, "folds");
+        let mut per_set: Vec<Vec<perception::ImageScore>> = vec![Vec::new(); sets.len()];
+        for fold in 0..folds {
+            let model = fit(&frames, |i| i % folds != fold, &train_config, String::new())?;
+            for (i, frame) in frames.iter().enumerate() {
+                if i % folds != fold {
+                    continue;
+                }
+                let segmenter = classify(segmenters[frame.set].clone().with_model(model.clone()))?;
+                let score = classify(score_image(&segmenter, &frame.image, gsd_m))
+                    .map_err(|f| with_context(f, &frame.image.image))?;
+                per_set[frame.set].push(score);
+            }
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        for (set, scores) in sets.iter().zip(per_set) {
+            let report = summarise(scores);
+            writeln!(
+                out,
+                "{folds}-fold held-out, {}: {}",
+                set.dir.display(),
+                line(&report)
+            )
+            .runtime()?;
+        }
+    }
+    let names: Vec<String> = sets.iter().map(|s| s.dir.display().to_string()).collect();
+    let model = fit(
+        &frames,
+        |_| true,
+        &train_config,
+        format!(
+            "{} frames ({superpixels} superpixels) of {}; {} rounds of depth {}",
+            frames.len(),
+            names.join(", "),
+            train_config.rounds,
+            train_config.depth
+        ),
+    )?;
+    let json = serde_json::to_string(&model).runtime()?;
+    std::fs::write(&args.out, json)
+        .with_context(|| format!("writing {}", args.out.display()))
+        .runtime()?;
+    writeln!(out, "model: {}", args.out.display()).runtime()?;
+    Ok(())
+}
