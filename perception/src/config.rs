@@ -130,10 +130,17 @@ impl Default for ClassifyConfig {
 pub struct RockConfig {
     /// Smallest rock reported, pixels of the frame.
     pub min_area_px: u32,
-    /// Largest rock reported, square metres of ground: a larger region unlike the ground
-    /// model is ground of another look (a change of terrain in view), not a rock. The Mars
-    /// Lab's largest rocks are under 20 cm^2; larger ones are obstacles in the occupancy map.
+    /// Largest rock reported, square metres of ground (no limit by default: a physical cap
+    /// silently dropped the large rocks of real frames; the learned classifier tells a change
+    /// of terrain from a rock, and `max_frame_share` bounds what a rock can be).
     pub max_area_m2: f64,
+    /// A region smaller than this share of the largest region of its frame is not a rock but
+    /// a fragment of the classifier's noise: the rock population of a frame sets the scale,
+    /// whatever the camera's resolution and distance (0 keeps all).
+    pub min_share_of_largest: f64,
+    /// A region covering more than this share of the frame is ground of another look, not a
+    /// rock (1 keeps all).
+    pub max_frame_share: f64,
     /// Standard deviation of the Gaussian that smooths rock outlines, pixels of the frame.
     pub outline_smoothing_px: f64,
     /// Rec. 601 luma of the bare ground's albedo, 0 to 1: a rock's colour is its brightness
@@ -145,7 +152,9 @@ impl Default for RockConfig {
     fn default() -> Self {
         Self {
             min_area_px: 200,
-            max_area_m2: 0.01,
+            max_area_m2: f64::INFINITY,
+            min_share_of_largest: 0.02,
+            max_frame_share: 0.9,
             outline_smoothing_px: 4.0,
             ground_albedo: 0.48,
         }
@@ -174,12 +183,29 @@ impl Default for FeatureThresholds {
     }
 }
 
+/// How superpixels are told apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Classifier {
+    /// Robust thresholds on the descriptors against a ground model, and a neighbourhood vote.
+    Thresholds,
+    /// A classifier learned from labelled frames (`continuum perceive train`): `model`, or the
+    /// built-in one.
+    Learned,
+}
+
 /// Everything the perception pipeline can be told.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PerceptionConfig {
     /// The superpixel stage.
     pub slic: SlicConfig,
+    /// How superpixels are classified: `learned` (the default) or `thresholds`.
+    pub classifier: Classifier,
+    /// The model file of the `learned` classifier (JSON from `continuum perceive train`); none:
+    /// the built-in model, trained on real Mastcam frames, the simulated lab's and the
+    /// synthetic generator's (`docs/perception.md`).
+    pub model: Option<std::path::PathBuf>,
     /// Superpixel classification.
     pub classify: ClassifyConfig,
     /// Rock instances.
@@ -196,6 +222,8 @@ impl Default for PerceptionConfig {
     fn default() -> Self {
         Self {
             slic: SlicConfig::default(),
+            classifier: Classifier::Learned,
+            model: None,
             classify: ClassifyConfig::default(),
             rocks: RockConfig::default(),
             feature_thresholds: FeatureThresholds::default(),
@@ -289,6 +317,17 @@ impl PerceptionConfig {
                 "rocks.outline_smoothing_px",
                 format!("{} is outside 0..=50", self.rocks.outline_smoothing_px),
             ));
+        }
+        for (key, v) in [
+            (
+                "rocks.min_share_of_largest",
+                self.rocks.min_share_of_largest,
+            ),
+            ("rocks.max_frame_share", self.rocks.max_frame_share),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(invalid(key, format!("{v} is not a share in [0, 1]")));
+            }
         }
         if self.rocks.max_area_m2.is_nan() || self.rocks.max_area_m2 <= 0.0 {
             return Err(invalid(

@@ -13,6 +13,9 @@
 //! own ground model, ranks within the frame), so that one model serves frames of different
 //! exposure, white balance and scale; none needs metres.
 
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
 use serde::{Deserialize, Serialize};
 
 use crate::classify::GroundModel;
@@ -147,7 +150,11 @@ pub fn features(desc: &Descriptors, model: &GroundModel, height: usize) -> Vec<F
         .collect();
     let mut sorted = raw.clone();
     sorted.sort_by(f32::total_cmp);
-    let median_raw = sorted.get(sorted.len() / 2).copied().unwrap_or(1.0).max(1e-3);
+    let median_raw = sorted
+        .get(sorted.len() / 2)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1e-3);
     let intensity: Vec<f32> = desc.stats.iter().map(|s| s.intensity).collect();
     let texture: Vec<f32> = desc.stats.iter().map(|s| s.texture).collect();
     let spread: Vec<f32> = desc.stats.iter().map(hist_spread).collect();
@@ -323,6 +330,23 @@ pub struct SuperpixelModel {
     pub trained_on: String,
 }
 
+/// The built-in model (`perception/models/rocks.json`), parsed once.
+pub fn builtin_model() -> Result<Arc<SuperpixelModel>, PerceptionError> {
+    static MODEL: OnceLock<Result<Arc<SuperpixelModel>, String>> = OnceLock::new();
+    MODEL
+        .get_or_init(|| {
+            let model: SuperpixelModel = serde_json::from_str(include_str!("../models/rocks.json"))
+                .map_err(|e| e.to_string())?;
+            model.check().map_err(|e| e.to_string())?;
+            Ok(Arc::new(model))
+        })
+        .clone()
+        .map_err(|detail| PerceptionError::InvalidConfig {
+            key: "model (built-in)".to_string(),
+            detail,
+        })
+}
+
 fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
 }
@@ -364,6 +388,23 @@ impl SuperpixelModel {
             }
         }
         Ok(())
+    }
+
+    /// Reads and checks a model file.
+    pub fn load(path: &Path) -> Result<Self, PerceptionError> {
+        let text = std::fs::read_to_string(path).map_err(|error| PerceptionError::Io {
+            path: path.to_path_buf(),
+            error,
+        })?;
+        let model: Self = serde_json::from_str(&text).map_err(|e| PerceptionError::Dataset {
+            path: path.to_path_buf(),
+            detail: format!("not a superpixel model: {e}"),
+        })?;
+        model.check().map_err(|e| PerceptionError::Dataset {
+            path: path.to_path_buf(),
+            detail: e.to_string(),
+        })?;
+        Ok(model)
     }
 
     /// `P(rock)` of a superpixel.
@@ -567,7 +608,10 @@ mod tests {
         // And the JSON form predicts the same.
         let text = serde_json::to_string(&model).unwrap();
         let back: SuperpixelModel = serde_json::from_str(&text).unwrap();
-        assert_eq!(back.probability(&samples[3]), model.probability(&samples[3]));
+        assert_eq!(
+            back.probability(&samples[3]),
+            model.probability(&samples[3])
+        );
     }
 
     #[test]

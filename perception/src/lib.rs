@@ -19,18 +19,20 @@ mod uv;
 
 pub use classify::SuperpixelClass;
 pub use config::{
-    ClassifyConfig, FeatureThresholds, PerceptionConfig, RockConfig, SlicAlgorithm, SlicConfig,
-    SuperpixelBackend,
+    Classifier, ClassifyConfig, FeatureThresholds, PerceptionConfig, RockConfig, SlicAlgorithm,
+    SlicConfig, SuperpixelBackend,
 };
 pub use error::PerceptionError;
 pub use eval::{
-    camera_for, evaluate, read_mask, score_frame, score_image, segmenter_for, summarise, truth_rocks,
-    CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage, LabelledRock,
-    LabelledSet, RockLabels, TruthRock,
+    camera_for, evaluate, read_mask, score_frame, score_image, segmenter_for, summarise,
+    truth_rocks, CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage,
+    LabelledRock, LabelledSet, RockLabels, TruthRock,
 };
-pub use learned::{FeatureVector, SuperpixelModel, TrainConfig, Tree, TreeNode, FEATURES, FEATURE_NAMES};
+pub use learned::{
+    FeatureVector, SuperpixelModel, TrainConfig, Tree, TreeNode, FEATURES, FEATURE_NAMES,
+};
 pub use levels::{Level, LevelThresholds};
-pub use overlay::{mask_frame, render_overlay};
+pub use overlay::{contact_sheet, mask_frame, render_overlay, SheetRow};
 pub use raster::{read_frame, write_png};
 pub use rocks::{rock_ground_positions, FeatureLevels, PixelBox, RockDetection, RockFeatures};
 pub use segmenter::{RockSegmenter, Segmentation, TrainingSamples};

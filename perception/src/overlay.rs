@@ -178,3 +178,133 @@ pub fn mask_frame(width: u32, height: u32, mask: &[u8]) -> Result<Frame, Percept
         }
     })
 }
+
+/// One row of a contact sheet: a frame, its true rock mask and the detected one (one byte per
+/// frame pixel, non-zero for rock), and a caption.
+#[derive(Debug, Clone, Copy)]
+pub struct SheetRow<'a> {
+    /// The frame.
+    pub frame: &'a Frame,
+    /// The true rock mask.
+    pub truth: &'a [u8],
+    /// The detected rock mask.
+    pub detected: &'a [u8],
+    /// Written on the row's first tile.
+    pub caption: &'a str,
+}
+
+const HIT: [u8; 3] = [60, 220, 60];
+const FALSE: [u8; 3] = [60, 60, 255];
+const MISSED: [u8; 3] = [0, 150, 255];
+
+fn caption(mat: &mut Mat, text: &str, at: Point, scale: f64) -> Result<(), PerceptionError> {
+    let font = imgproc::FONT_HERSHEY_SIMPLEX;
+    for (colour, thickness) in [(0.0, 3), (255.0, 1)] {
+        imgproc::put_text(
+            mat,
+            text,
+            at,
+            font,
+            scale,
+            Scalar::all(colour),
+            thickness,
+            imgproc::LINE_AA,
+            false,
+        )
+        .cv("contact sheet")?;
+    }
+    Ok(())
+}
+
+/// A contact sheet: per row, the frame | its true rocks (white) | the detection scored against
+/// the truth (green: rock found, red: false rock, orange: rock missed), each tile `tile_width`
+/// pixels wide, under a header naming the columns.
+pub fn contact_sheet(rows: &[SheetRow<'_>], tile_width: u32) -> Result<Frame, PerceptionError> {
+    let tile_w = tile_width.clamp(64, 2048) as i32;
+    let mut tiles: Vec<[Mat; 3]> = Vec::with_capacity(rows.len());
+    for row in rows {
+        let (w, h) = (row.frame.width as usize, row.frame.height as usize);
+        if row.truth.len() != w * h || row.detected.len() != w * h {
+            return Err(PerceptionError::SizeMismatch {
+                what: format!("the masks of contact-sheet row `{}`", row.caption),
+                expected_w: row.frame.width,
+                expected_h: row.frame.height,
+                found_w: row.truth.len() as u32,
+                found_h: 1,
+            });
+        }
+        let image = bgr_mat(row.frame)?;
+        let mut truth = image.clone();
+        let mut scored = image.clone();
+        {
+            let t = truth.data_bytes_mut().cv("contact sheet")?;
+            let d = scored.data_bytes_mut().cv("contact sheet")?;
+            for i in 0..w * h {
+                let (is_rock, found) = (row.truth[i] != 0, row.detected[i] != 0);
+                let px = &mut t[i * 3..i * 3 + 3];
+                if is_rock {
+                    blend(px, [255, 255, 255], 0.75);
+                } else {
+                    blend(px, [0, 0, 0], 0.6);
+                }
+                let px = &mut d[i * 3..i * 3 + 3];
+                match (is_rock, found) {
+                    (true, true) => blend(px, HIT, 0.55),
+                    (false, true) => blend(px, FALSE, 0.6),
+                    (true, false) => blend(px, MISSED, 0.6),
+                    (false, false) => blend(px, [0, 0, 0], 0.3),
+                }
+            }
+        }
+        let tile_h = ((h as f64 * f64::from(tile_w) / w.max(1) as f64).round() as i32).max(1);
+        let mut out: [Mat; 3] = [Mat::default(), Mat::default(), Mat::default()];
+        for (src, dst) in [&image, &truth, &scored].into_iter().zip(out.iter_mut()) {
+            imgproc::resize(
+                src,
+                dst,
+                opencv::core::Size::new(tile_w, tile_h),
+                0.0,
+                0.0,
+                imgproc::INTER_AREA,
+            )
+            .cv("contact sheet")?;
+        }
+        caption(&mut out[0], row.caption, Point::new(6, 18), 0.45)?;
+        tiles.push(out);
+    }
+    let header = 26;
+    let height: i32 = header + tiles.iter().map(|t| t[0].rows() + 4).sum::<i32>();
+    let width = 3 * tile_w + 8;
+    let mut sheet = Mat::new_rows_cols_with_default(
+        height.max(header + 1),
+        width,
+        opencv::core::CV_8UC3,
+        Scalar::all(40.0),
+    )
+    .cv("contact sheet")?;
+    for (i, title) in [
+        "frame",
+        "true rocks",
+        "found (green) / false (red) / missed (orange)",
+    ]
+    .iter()
+    .enumerate()
+    {
+        caption(
+            &mut sheet,
+            title,
+            Point::new(i as i32 * (tile_w + 4) + 4, 18),
+            0.42,
+        )?;
+    }
+    let mut y = header;
+    for row in &tiles {
+        for (i, tile) in row.iter().enumerate() {
+            let rect = Rect::new(i as i32 * (tile_w + 4), y, tile.cols(), tile.rows());
+            let mut roi = Mat::roi_mut(&mut sheet, rect).cv("contact sheet")?;
+            tile.copy_to(&mut roi).cv("contact sheet")?;
+        }
+        y += row[0].rows() + 4;
+    }
+    mat_to_frame(&sheet, 0.0)
+}

@@ -130,6 +130,10 @@ pub(crate) struct Measure<'a> {
     pub min_area_px: u32,
     /// Largest rock kept, square metres.
     pub max_area_m2: f64,
+    /// A region smaller than this share of the frame's largest region is not kept.
+    pub min_share_of_largest: f64,
+    /// A region larger than this share of the frame is not kept.
+    pub max_frame_share: f64,
     /// Feature thresholds.
     pub thresholds: &'a FeatureThresholds,
 }
@@ -188,10 +192,22 @@ pub(crate) fn instances(
         }
     }
     let mut rocks: Vec<(usize, RockDetection)> = Vec::new();
+    let frame_px = (w * h) as f64;
+    let largest = acc[1..]
+        .iter()
+        .map(|a| a.count)
+        .filter(|&c| (c as f64) <= m.max_frame_share * frame_px)
+        .max()
+        .unwrap_or(0) as f64;
     for k in 0..n {
         let a = &acc[k + 1];
         let area_m2 = a.count as f64 * m.ground_sampling_m * m.ground_sampling_m;
-        if a.count < u64::from(m.min_area_px.max(1)) || area_m2 > m.max_area_m2 {
+        let count = a.count as f64;
+        if a.count < u64::from(m.min_area_px.max(1))
+            || area_m2 > m.max_area_m2
+            || count > m.max_frame_share * frame_px
+            || count < m.min_share_of_largest * largest
+        {
             continue;
         }
         let contour = contours.get(k).cv("rock outline")?;
@@ -351,6 +367,8 @@ mod tests {
             ground_sampling_m: 0.001,
             min_area_px: 10,
             max_area_m2: f64::INFINITY,
+            min_share_of_largest: 0.0,
+            max_frame_share: 1.0,
             thresholds: &t,
         };
         let (rocks, labels) = instances(&mask, &m).unwrap();
@@ -400,6 +418,8 @@ mod tests {
         // its pixels unlabelled; the bar (0.001 m^2) stays.
         let m = Measure {
             max_area_m2: 0.002,
+            min_share_of_largest: 0.0,
+            max_frame_share: 1.0,
             ..m
         };
         let (rocks, labels) = instances(&mask, &m).unwrap();

@@ -8,10 +8,10 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use crate::classify::{classify, GroundModel, SuperpixelClass};
-use crate::config::{FeatureThresholds, PerceptionConfig, RockConfig};
+use crate::config::{Classifier, FeatureThresholds, PerceptionConfig, RockConfig};
 use crate::descriptors::{describe, Descriptors};
-use crate::learned::{self, FeatureVector, SuperpixelModel};
 use crate::error::{CvContext as _, PerceptionError};
+use crate::learned::{self, builtin_model, FeatureVector, SuperpixelModel};
 use crate::raster::{bgr_mat, check_colour_frame};
 use crate::rocks::{instances, Measure, RockDetection};
 use crate::superpixel::{self, Superpixels};
@@ -110,6 +110,8 @@ impl Segmentation {
             ground_sampling_m: self.ground_sampling_m,
             min_area_px: 1,
             max_area_m2: f64::INFINITY,
+            min_share_of_largest: 0.0,
+            max_frame_share: 1.0,
             thresholds: &self.thresholds,
         };
         Ok(instances(&mat, &measure)?.0)
@@ -172,16 +174,22 @@ impl RockSegmenter {
     /// A segmenter; `ground` is a training frame of bare ground of the size of future frames.
     pub fn new(config: PerceptionConfig, ground: Option<&Frame>) -> Result<Self, PerceptionError> {
         config.validate()?;
+        let learned = match (config.classifier, &config.model) {
+            (Classifier::Thresholds, _) => None,
+            (Classifier::Learned, Some(path)) => Some(Arc::new(SuperpixelModel::load(path)?)),
+            (Classifier::Learned, None) => Some(builtin_model()?),
+        };
         let mut segmenter = Self {
             config,
             ground: None,
-            learned: None,
+            learned,
         };
         if let Some(frame) = ground {
             check_colour_frame(frame, "ground frame")?;
             let work = segmenter.prepare(frame)?;
-            let sp = superpixel::compute(&work.lab, work.width, work.height, &config.slic)?;
-            let desc = describe(&work.bgr, &sp, &config.classify, config.slic.downscale)?;
+            let c = &segmenter.config;
+            let sp = superpixel::compute(&work.lab, work.width, work.height, &c.slic)?;
+            let desc = describe(&work.bgr, &sp, &c.classify, c.slic.downscale)?;
             segmenter.ground = Some((GroundModel::from_training(&desc), frame.width, frame.height));
         }
         Ok(segmenter)
@@ -340,6 +348,8 @@ impl RockSegmenter {
             ground_sampling_m: camera.ground_sampling_m,
             min_area_px: config.rocks.min_area_px,
             max_area_m2: config.rocks.max_area_m2,
+            min_share_of_largest: config.rocks.min_share_of_largest,
+            max_frame_share: config.rocks.max_frame_share,
             thresholds: &config.feature_thresholds,
         };
         let (rocks, rock_labels) = instances(&mask, &measure)?;

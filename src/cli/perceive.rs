@@ -9,9 +9,10 @@ use anyhow::{anyhow, bail, Context as _};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use perception::{
-    read_frame, render_overlay, rock_ground_positions, score_image, segmenter_for, summarise,
-    uv_level, write_png, CameraModel, LabelledSet, PerceptionConfig, PerceptionError, Pose2,
-    RockSegmenter, SlicConfig, TrainConfig,
+    camera_for, contact_sheet, read_frame, read_mask, render_overlay, rock_ground_positions,
+    score_image, segmenter_for, summarise, uv_level, write_png, CameraModel, Classifier,
+    EvalReport, LabelledImage, LabelledSet, PerceptionConfig, PerceptionError, Pose2,
+    RockSegmenter, SheetRow, SlicConfig, TrainConfig,
 };
 
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -64,6 +65,10 @@ pub(super) struct CommonArgs {
     /// ones.
     #[arg(long)]
     reference: bool,
+    /// Classify superpixels with this learned model (from `continuum perceive train`) instead
+    /// of the configured classifier.
+    #[arg(long, value_name = "MODEL_JSON")]
+    model: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -142,6 +147,10 @@ pub(super) fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failu
     };
     if common.reference {
         config.slic = SlicConfig::reference();
+    }
+    if let Some(model) = &common.model {
+        config.classifier = Classifier::Learned;
+        config.model = Some(model.clone());
     }
     config
         .validate()
@@ -428,6 +437,76 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
             .collect();
         writeln!(out, "  {name:<12} {}", text.join("  ")).runtime()?;
     }
+    let sheet = write_contact_sheet(&segmenter, &set.images, &report, gsd_m, &args.out)?;
+    let worst: Vec<String> = worst_first(&report)
+        .iter()
+        .take(5)
+        .map(|&i| {
+            let s = &report.images[i];
+            format!("{} (IoU {:.3})", s.name, s.iou())
+        })
+        .collect();
+    writeln!(out, "worst frames: {}", worst.join(", ")).runtime()?;
     writeln!(out, "report: {}", report_path.display()).runtime()?;
+    writeln!(
+        out,
+        "contact sheet (worst and best frames): {}",
+        sheet.display()
+    )
+    .runtime()?;
     Ok(())
+}
+
+/// Frame indices, lowest IoU first (ties by name).
+fn worst_first(report: &EvalReport) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..report.images.len()).collect();
+    order.sort_by(|&a, &b| {
+        report.images[a]
+            .iou()
+            .total_cmp(&report.images[b].iou())
+            .then_with(|| report.images[a].name.cmp(&report.images[b].name))
+    });
+    order
+}
+
+/// Writes `contact_sheet.png`: the four worst frames by IoU and the two best.
+fn write_contact_sheet(
+    segmenter: &RockSegmenter,
+    images: &[LabelledImage],
+    report: &EvalReport,
+    gsd_m: f64,
+    out: &Path,
+) -> Result<PathBuf, Failure> {
+    let order = worst_first(report);
+    let mut picked: Vec<usize> = order.iter().take(4).copied().collect();
+    for &i in order.iter().rev().take(2) {
+        if !picked.contains(&i) {
+            picked.push(i);
+        }
+    }
+    let mut frames = Vec::new();
+    for &i in &picked {
+        let image = &images[i];
+        let frame =
+            classify(read_frame(&image.image)).map_err(|f| with_context(f, &image.image))?;
+        let truth =
+            classify(read_mask(&image.mask, &frame)).map_err(|f| with_context(f, &image.mask))?;
+        let seg = classify(segmenter.detect(&frame, &camera_for(&frame, gsd_m)))
+            .map_err(|f| with_context(f, &image.image))?;
+        let caption = format!("{}  IoU {:.3}", image.name, report.images[i].iou());
+        frames.push((frame, truth, seg.rock_mask(), caption));
+    }
+    let rows: Vec<SheetRow<'_>> = frames
+        .iter()
+        .map(|(frame, truth, detected, caption)| SheetRow {
+            frame,
+            truth,
+            detected,
+            caption,
+        })
+        .collect();
+    let sheet = classify(contact_sheet(&rows, 320))?;
+    let path = out.join("contact_sheet.png");
+    classify(write_png(&path, &sheet)).map_err(|f| with_context(f, &path))?;
+    Ok(path)
 }

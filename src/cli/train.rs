@@ -87,7 +87,7 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
     let mut segmenters: Vec<RockSegmenter> = Vec::new();
     for dir in &args.dirs {
         let set = classify(LabelledSet::open(dir))?;
-        segmenters.push(classify(segmenter_for(&set, config))?);
+        segmenters.push(classify(segmenter_for(&set, config.clone()))?);
         sets.push(set);
     }
     let total: usize = sets.iter().map(|s| s.images.len()).sum();
