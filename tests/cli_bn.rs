@@ -155,3 +155,41 @@ fn impossible_evidence_is_bad_input() {
     assert_eq!(code, 2);
     assert!(err.contains("probability zero"), "{err}");
 }
+
+#[test]
+fn conflicting_hard_evidence_exits_with_two_and_names_the_evidence() {
+    let path = temp_file(
+        "conflict.bif",
+        "variable A { type discrete [ 2 ] { x, y }; }\nvariable B { type discrete [ 2 ] { x, y }; }\n\
+         variable C { type discrete [ 2 ] { x, y }; }\n\
+         probability ( A ) { table 0.5, 0.5; }\nprobability ( B | A ) { (x) 1.0, 0.0; (y) 0.0, 1.0; }\n\
+         probability ( C | B ) { (x) 0.3, 0.7; (y) 0.6, 0.4; }\n",
+    );
+    let file = path.to_str().unwrap();
+    // All marginals (the junction tree) and one target (variable elimination) alike.
+    for extra in [&[][..], &["-t", "C"][..]] {
+        let mut args = vec!["bn", "query", file, "-e", "A=x", "-e", "B=y"];
+        args.extend_from_slice(extra);
+        let (code, out, err) = continuum(&args);
+        assert_eq!(code, 2, "{args:?}: {out}");
+        assert!(err.contains("A=x, B=y"), "{err}");
+        assert!(err.contains("probability zero"), "{err}");
+    }
+}
+
+#[test]
+fn rows_summing_to_one_within_tolerance_are_renormalised_with_one_warning() {
+    let path = temp_file(
+        "thirds.bif",
+        "variable A { type discrete [ 3 ] { a, b, c }; }\nvariable B { type discrete [ 2 ] { x, y }; }\n\
+         probability ( A ) { table 0.3333333, 0.3333333, 0.3333333; }\n\
+         probability ( B | A ) { (a) 0.5, 0.5; (b) 0.2, 0.8; (c) 0.9, 0.1; }\n",
+    );
+    let (code, out, err) = continuum(&["bn", "query", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.matches("renormalised").count(), 1, "{err}");
+    assert!(err.contains("`A` (1)"), "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let a = doc["posteriors"]["A"]["a"].as_f64().unwrap();
+    assert!((a - 1.0 / 3.0).abs() < 1e-15, "{a}");
+}

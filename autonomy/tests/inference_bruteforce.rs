@@ -200,7 +200,9 @@ fn impossible_evidence_is_an_error_not_a_nan() {
     let a = net.var("A").unwrap();
     assert_eq!(
         net.posterior(a, &e),
-        Err(autonomy::knowledge::QueryError::ImpossibleEvidence)
+        Err(autonomy::knowledge::QueryError::ImpossibleEvidence {
+            evidence: "B=y".to_string()
+        })
     );
 }
 

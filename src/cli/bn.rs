@@ -45,8 +45,30 @@ pub fn run(cmd: BnCommand) -> Result<(), Failure> {
     }
 }
 
+/// Reads a network; says once if rows that summed to one only within tolerance were rescaled.
 fn load(file: &std::path::Path) -> Result<BayesNet, Failure> {
-    BayesNet::from_bif_file(file).input()
+    let net = BayesNet::from_bif_file(file).input()?;
+    let rescaled = net.renormalised();
+    if !rescaled.is_empty() {
+        const NAMED: usize = 8;
+        let rows: usize = rescaled.iter().map(|(_, r)| r).sum();
+        let mut names: Vec<String> = rescaled
+            .iter()
+            .take(NAMED)
+            .map(|(v, r)| format!("`{}` ({r})", net.variable(*v).name))
+            .collect();
+        if rescaled.len() > NAMED {
+            names.push(format!("and {} more", rescaled.len() - NAMED));
+        }
+        tracing::warn!(
+            "{}: renormalised {rows} CPT row(s) that summed to 1 only within {} in {} variable(s): {}",
+            file.display(),
+            autonomy::knowledge::ROW_SUM_TOLERANCE,
+            rescaled.len(),
+            names.join(", ")
+        );
+    }
+    Ok(net)
 }
 
 fn split_assignment(text: &str) -> Result<(&str, &str), Failure> {

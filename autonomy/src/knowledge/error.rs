@@ -153,6 +153,20 @@ pub enum BifErrorKind {
     /// The network has no variables.
     #[error("network declares no variables")]
     Empty,
+    /// A table whose declared size (parent states times child states) overflows or exceeds
+    /// [`MAX_TABLE_ENTRIES`](crate::knowledge::MAX_TABLE_ENTRIES).
+    #[error(
+        "table of {entries} entries ({shape}) exceeds the limit of {limit} entries",
+        entries = .entries.map_or_else(|| "more than 2^64".to_string(), |e| e.to_string())
+    )]
+    TableTooLarge {
+        /// The declared number of entries, `None` when it does not fit in 64 bits.
+        entries: Option<u64>,
+        /// The numbers of states multiplied, as written (`2 x 3 x 4`).
+        shape: String,
+        /// The limit.
+        limit: usize,
+    },
 }
 
 /// A query the network cannot answer as asked.
@@ -187,8 +201,27 @@ pub enum QueryError {
     #[error("soft evidence on `{0}` must be finite, non-negative and not all zero")]
     InvalidLikelihood(String),
     /// The evidence has probability zero under the network.
-    #[error("the evidence has probability zero under the network")]
-    ImpossibleEvidence,
+    #[error("the evidence {evidence} has probability zero under the network")]
+    ImpossibleEvidence {
+        /// The evidence, as `X=x` for observations and `Y~[l0, l1]` for likelihoods.
+        evidence: String,
+    },
+    /// Exact inference would need a table above
+    /// [`MAX_TABLE_ENTRIES`](crate::knowledge::MAX_TABLE_ENTRIES).
+    #[error(
+        "network `{network}`: eliminating `{variable}` needs a table of {entries} entries, above the limit of {limit}",
+        entries = .entries.map_or_else(|| "more than 2^64".to_string(), |e| e.to_string())
+    )]
+    TooLarge {
+        /// The network's name.
+        network: String,
+        /// The variable whose elimination (or clique) builds the table.
+        variable: String,
+        /// The number of entries the table would have, `None` when it does not fit in 64 bits.
+        entries: Option<u64>,
+        /// The limit.
+        limit: usize,
+    },
     /// A template asked of a part of the network that is not a tree under its root.
     #[error("`{node}` cannot be in a likelihood template rooted at `{root}`: {reason}")]
     NotATree {

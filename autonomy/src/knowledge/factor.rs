@@ -1,4 +1,35 @@
 //! Dense factors over discrete variables: the arithmetic of variable elimination.
+//!
+//! Every table size is computed with checked multiplication and refused above
+//! [`MAX_TABLE_ENTRIES`], so no query allocates more than that many numbers per table.
+
+/// The largest number of entries of any table the knowledge engine builds or reads: 2^27
+/// (134,217,728 numbers, 1 GiB of `f64`). A CPT, a factor of variable elimination or a clique of
+/// the junction tree that would be larger is refused with an error naming it.
+pub const MAX_TABLE_ENTRIES: usize = 1 << 27;
+
+/// A table that would exceed [`MAX_TABLE_ENTRIES`]: its size, `None` when it overflows `u64`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct TooLarge(pub Option<u64>);
+
+/// The number of entries of a table with these numbers of states, if within the limit.
+pub(crate) fn table_size(cards: impl IntoIterator<Item = usize>) -> Result<usize, TooLarge> {
+    let mut size: u64 = 1;
+    let mut overflow = false;
+    for c in cards {
+        match size.checked_mul(c as u64) {
+            Some(s) => size = s,
+            None => overflow = true,
+        }
+    }
+    if overflow {
+        return Err(TooLarge(None));
+    }
+    match usize::try_from(size) {
+        Ok(s) if s <= MAX_TABLE_ENTRIES => Ok(s),
+        _ => Err(TooLarge(Some(size))),
+    }
+}
 
 /// A non-negative function of a few discrete variables, stored densely.
 ///
@@ -63,8 +94,8 @@ impl Factor {
         }
     }
 
-    /// The pointwise product.
-    pub fn product(&self, other: &Factor) -> Factor {
+    /// The pointwise product, refused when its table would exceed [`MAX_TABLE_ENTRIES`].
+    pub fn product(&self, other: &Factor) -> Result<Factor, TooLarge> {
         let mut vars = Vec::with_capacity(self.vars.len() + other.vars.len());
         let mut cards = Vec::with_capacity(vars.capacity());
         let (mut i, mut j) = (0, 0);
@@ -86,7 +117,7 @@ impl Factor {
         }
         let stride_a = strides_in(&vars, &self.vars, &self.cards);
         let stride_b = strides_in(&vars, &other.vars, &other.cards);
-        let size: usize = cards.iter().product();
+        let size = table_size(cards.iter().copied())?;
         let mut values = Vec::with_capacity(size);
         let mut assignment = vec![0; vars.len()];
         let (mut ia, mut ib) = (0usize, 0usize);
@@ -104,11 +135,11 @@ impl Factor {
                 assignment[k] = 0;
             }
         }
-        Factor {
+        Ok(Factor {
             vars,
             cards,
             values,
-        }
+        })
     }
 
     /// Sums one variable out.
@@ -140,12 +171,17 @@ impl Factor {
         }
     }
 
-    /// Fixes one variable to a state, removing it.
+    /// Fixes one variable to a state, removing it; a state out of range leaves all zeros.
     pub fn reduce(&self, var: usize, state: usize) -> Factor {
         let Some(pos) = self.vars.iter().position(|&v| v == var) else {
             return self.clone();
         };
         let card = self.cards[pos];
+        if state >= card {
+            let mut zero = self.sum_out(var);
+            zero.values.iter_mut().for_each(|v| *v = 0.0);
+            return zero;
+        }
         let inner: usize = self.cards[pos + 1..].iter().product();
         let outer: usize = self.cards[..pos].iter().product();
         let mut values = Vec::with_capacity(outer * inner);
@@ -191,7 +227,7 @@ mod tests {
         // f(a, b) and g(b, c), all binary.
         let f = Factor::from_layout(&[0, 1], &[2, 2], &[0.1, 0.2, 0.3, 0.4]);
         let g = Factor::from_layout(&[1, 2], &[2, 2], &[1.0, 2.0, 3.0, 4.0]);
-        let h = f.product(&g);
+        let h = f.product(&g).unwrap();
         assert_eq!(h.vars, vec![0, 1, 2]);
         // h(a=1, b=0, c=1) = f(1,0) * g(0,1) = 0.3 * 2.0
         assert!((h.values[0b101] - 0.6).abs() < 1e-12);
@@ -201,6 +237,17 @@ mod tests {
         let r = h.reduce(2, 1);
         assert_eq!(r.vars, vec![0, 1]);
         assert!((r.values[3] - 0.4 * 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sizes_are_checked_not_wrapped() {
+        assert_eq!(table_size([2, 3, 4]), Ok(24));
+        assert_eq!(table_size([]), Ok(1));
+        assert_eq!(table_size([1 << 14, 1 << 14]), Err(TooLarge(Some(1 << 28))));
+        // 2^65 wraps to 2 in u64 arithmetic; checked multiplication reports the overflow.
+        let mut cards = vec![2; 65];
+        cards.push(1);
+        assert_eq!(table_size(cards), Err(TooLarge(None)));
     }
 
     #[test]

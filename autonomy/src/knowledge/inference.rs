@@ -2,12 +2,16 @@
 //! given hard evidence (a state) and soft evidence (a likelihood vector per variable).
 //!
 //! Each query first prunes barren nodes (those that are neither queried, observed, nor ancestors
-//! of either), then eliminates the rest in a greedy min-weight order.
+//! of either), then eliminates the rest in a greedy min-fill order (ties: min-weight), bucket by
+//! bucket. Several marginals at once are answered by one calibration of a junction tree built
+//! from the same order (see `junction.rs`). No table above
+//! [`MAX_TABLE_ENTRIES`] is ever built: such a query fails with [`QueryError::TooLarge`].
 
 use std::collections::BTreeMap;
 
 use crate::knowledge::error::QueryError;
-use crate::knowledge::factor::Factor;
+use crate::knowledge::factor::{table_size, Factor, TooLarge, MAX_TABLE_ENTRIES};
+use crate::knowledge::junction::elimination_order;
 use crate::knowledge::network::{BayesNet, VarId};
 
 /// Evidence for a query: hard observations and likelihood (soft) evidence.
@@ -105,6 +109,36 @@ impl Evidence {
     pub fn is_empty(&self) -> bool {
         self.hard.is_empty() && self.soft.is_empty()
     }
+
+    /// The evidence in words: `X=x` for observations, `Y~[l0, l1]` for likelihoods.
+    pub fn describe(&self, net: &BayesNet) -> String {
+        let name = |id: VarId| {
+            net.ids()
+                .nth(id.0)
+                .map_or_else(|| format!("#{}", id.0), |v| net.variable(v).name.clone())
+        };
+        let mut parts: Vec<String> = self
+            .hard
+            .iter()
+            .map(|(&id, &s)| {
+                let state = net
+                    .ids()
+                    .nth(id.0)
+                    .and_then(|v| net.variable(v).states.get(s).cloned())
+                    .unwrap_or_else(|| format!("#{s}"));
+                format!("{}={state}", name(id))
+            })
+            .collect();
+        parts.extend(self.soft.iter().map(|(&id, lik)| {
+            let values: Vec<String> = lik.iter().map(|v| format!("{v}")).collect();
+            format!("{}~[{}]", name(id), values.join(", "))
+        }));
+        if parts.is_empty() {
+            "(none)".to_string()
+        } else {
+            parts.join(", ")
+        }
+    }
 }
 
 /// A normalised joint distribution over a few variables, row-major in the order they were asked.
@@ -124,16 +158,19 @@ impl BayesNet {
         Ok(self.joint_posterior(&[target], evidence)?.values)
     }
 
-    /// The posterior marginals of several variables (each computed exactly).
+    /// The posterior marginals of several variables, all exact. One target is answered by
+    /// variable elimination; several by one calibration of a junction tree, which costs about
+    /// as much as two eliminations whatever the number of targets.
     pub fn posteriors(
         &self,
         targets: &[VarId],
         evidence: &Evidence,
     ) -> Result<Vec<Vec<f64>>, QueryError> {
-        targets
-            .iter()
-            .map(|&t| self.posterior(t, evidence))
-            .collect()
+        match targets {
+            [] => Ok(Vec::new()),
+            [t] => Ok(vec![self.posterior(*t, evidence)?]),
+            _ => self.junction_marginals(targets, evidence),
+        }
     }
 
     /// The probability (or, with soft evidence, the likelihood-weighted mass) of the evidence.
@@ -148,15 +185,18 @@ impl BayesNet {
         targets: &[VarId],
         evidence: &Evidence,
     ) -> Result<JointPosterior, QueryError> {
+        let cards: Vec<usize> = targets.iter().map(|&t| self.card(t)).collect();
+        let size = table_size(cards.iter().copied())
+            .map_err(|size| self.too_large(targets.first().map_or(0, |t| t.0), size))?;
         let factor = self.eliminate(targets, evidence)?;
         let total: f64 = factor.values.iter().sum();
         if total <= 0.0 || !total.is_finite() {
-            return Err(QueryError::ImpossibleEvidence);
+            return Err(QueryError::ImpossibleEvidence {
+                evidence: evidence.describe(self),
+            });
         }
         // `factor` holds the non-observed targets in ascending order; expand observed targets as
         // one-hot and lay everything out in the order asked.
-        let cards: Vec<usize> = targets.iter().map(|&t| self.card(t)).collect();
-        let size: usize = cards.iter().product();
         let mut values = vec![0.0; size];
         let mut assignment = vec![0; targets.len()];
         for slot in values.iter_mut() {
@@ -189,16 +229,16 @@ impl BayesNet {
         })
     }
 
-    /// Eliminates every variable but the non-observed `targets`; returns the unnormalised factor.
-    fn eliminate(&self, targets: &[VarId], evidence: &Evidence) -> Result<Factor, QueryError> {
-        let n = self.len();
-        // Relevant nodes: ancestors of the targets and of all evidence.
-        let mut relevant = vec![false; n];
+    /// Nodes that matter to a query: the targets, the evidence and their ancestors (the rest
+    /// are barren and sum to one).
+    pub(crate) fn relevant(&self, targets: &[VarId], evidence: &Evidence) -> Vec<bool> {
+        let mut relevant = vec![false; self.len()];
         let mut stack: Vec<usize> = targets
             .iter()
             .chain(evidence.hard.keys())
             .chain(evidence.soft.keys())
             .map(|v| v.0)
+            .filter(|&v| v < self.len())
             .collect();
         while let Some(v) = stack.pop() {
             if !relevant[v] {
@@ -206,70 +246,120 @@ impl BayesNet {
                 stack.extend(self.parents(VarId(v)).iter().map(|p| p.0));
             }
         }
+        relevant
+    }
 
-        let mut factors: Vec<Factor> = Vec::new();
-        for v in (0..n).filter(|&v| relevant[v]) {
-            let id = VarId(v);
-            let cpt = self.cpt(id);
-            let mut vars: Vec<usize> = cpt.parents.iter().map(|p| p.0).collect();
-            vars.push(v);
-            let cards: Vec<usize> = vars.iter().map(|&u| self.card(VarId(u))).collect();
-            let mut f = Factor::from_layout(&vars, &cards, &cpt.table);
-            if let Some(lik) = evidence.soft.get(&id) {
-                f = f.product(&Factor::from_layout(&[v], &[lik.len()], lik));
-            }
-            for (&e, &s) in &evidence.hard {
-                if f.vars.contains(&e.0) {
-                    f = f.reduce(e.0, s);
+    /// The CPT of `v` as a factor, times its soft evidence, reduced by all hard evidence on its
+    /// variables.
+    pub(crate) fn evidence_factor(&self, v: usize, evidence: &Evidence) -> Factor {
+        let id = VarId(v);
+        let cpt = self.cpt(id);
+        let mut vars: Vec<usize> = cpt.parents.iter().map(|p| p.0).collect();
+        vars.push(v);
+        let cards: Vec<usize> = vars.iter().map(|&u| self.card(VarId(u))).collect();
+        let mut f = Factor::from_layout(&vars, &cards, &cpt.table);
+        if let Some(lik) = evidence.soft.get(&id) {
+            if let Some(pos) = f.vars.iter().position(|&u| u == v) {
+                let inner: usize = f.cards[pos + 1..].iter().product();
+                let card = f.cards[pos];
+                for (i, value) in f.values.iter_mut().enumerate() {
+                    *value *= lik.get((i / inner) % card).copied().unwrap_or(0.0);
                 }
             }
-            factors.push(f);
         }
+        for u in vars {
+            if let Some(&s) = evidence.hard.get(&VarId(u)) {
+                f = f.reduce(u, s);
+            }
+        }
+        f
+    }
 
+    /// The error for a table above the limit, built while eliminating `var`.
+    fn too_large(&self, var: usize, size: TooLarge) -> QueryError {
+        QueryError::TooLarge {
+            network: self.name().to_string(),
+            variable: self.variable(VarId(var)).name.clone(),
+            entries: size.0,
+            limit: MAX_TABLE_ENTRIES,
+        }
+    }
+
+    /// Eliminates every variable but the non-observed `targets`; returns the unnormalised factor.
+    fn eliminate(&self, targets: &[VarId], evidence: &Evidence) -> Result<Factor, QueryError> {
+        let n = self.len();
+        let relevant = self.relevant(targets, evidence);
+        let factors: Vec<Factor> = (0..n)
+            .filter(|&v| relevant[v])
+            .map(|v| self.evidence_factor(v, evidence))
+            .collect();
         let keep: Vec<usize> = targets
             .iter()
             .filter(|t| !evidence.hard.contains_key(t))
             .map(|t| t.0)
             .collect();
-        let mut to_eliminate: Vec<usize> = (0..n)
-            .filter(|&v| {
-                relevant[v] && !keep.contains(&v) && !evidence.hard.contains_key(&VarId(v))
-            })
+        let eliminable: Vec<bool> = (0..n)
+            .map(|v| relevant[v] && !keep.contains(&v) && !evidence.hard.contains_key(&VarId(v)))
             .collect();
+        let cards: Vec<usize> = (0..n).map(|v| self.card(VarId(v))).collect();
+        let order = elimination_order(
+            factors.iter().map(|f| f.vars.as_slice()),
+            &cards,
+            &eliminable,
+        )
+        .map_err(|(v, size)| self.too_large(v, size))?;
 
-        while !to_eliminate.is_empty() {
-            // Greedy min-weight: the variable whose elimination builds the smallest factor.
-            let (best, _) = to_eliminate
-                .iter()
-                .enumerate()
-                .map(|(i, &v)| {
-                    let mut scope: Vec<(usize, usize)> = Vec::new();
-                    for f in factors.iter().filter(|f| f.vars.contains(&v)) {
-                        for (&u, &c) in f.vars.iter().zip(&f.cards) {
-                            if !scope.iter().any(|(w, _)| *w == u) {
-                                scope.push((u, c));
-                            }
-                        }
-                    }
-                    (i, scope.iter().map(|(_, c)| *c).product::<usize>())
-                })
-                .min_by_key(|&(_, w)| w)
-                .unwrap_or((0, 0));
-            let v = to_eliminate.swap_remove(best);
-            let (with, without): (Vec<Factor>, Vec<Factor>) =
-                factors.into_iter().partition(|f| f.vars.contains(&v));
-            factors = without;
-            if let Some(product) = with.into_iter().reduce(|a, b| a.product(&b)) {
-                factors.push(product.sum_out(v));
+        // Bucket elimination: each factor waits in the bucket of its first variable to go.
+        let mut position = vec![usize::MAX; n];
+        for (k, step) in order.iter().enumerate() {
+            position[step.var] = k;
+        }
+        let mut buckets: Vec<Vec<Factor>> = vec![Vec::new(); order.len()];
+        let mut rest: Vec<Factor> = Vec::new();
+        let place = |f: Factor, buckets: &mut Vec<Vec<Factor>>, rest: &mut Vec<Factor>| match f
+            .vars
+            .iter()
+            .map(|&u| position[u])
+            .filter(|&k| k != usize::MAX)
+            .min()
+        {
+            Some(k) => buckets[k].push(f),
+            None => rest.push(f),
+        };
+        for f in factors {
+            place(f, &mut buckets, &mut rest);
+        }
+        for (k, step) in order.iter().enumerate() {
+            let with = std::mem::take(&mut buckets[k]);
+            let mut product: Option<Factor> = None;
+            for f in with {
+                product = Some(match product {
+                    None => f,
+                    Some(p) => p
+                        .product(&f)
+                        .map_err(|size| self.too_large(step.var, size))?,
+                });
+            }
+            if let Some(p) = product {
+                place(p.sum_out(step.var), &mut buckets, &mut rest);
             }
         }
-        let result = factors
-            .into_iter()
-            .reduce(|a, b| a.product(&b))
-            .unwrap_or_else(|| Factor::scalar(1.0));
+        let mut result = Factor::scalar(1.0);
+        for f in rest {
+            result = result.product(&f).map_err(|size| {
+                let var = keep
+                    .first()
+                    .copied()
+                    .or(f.vars.first().copied())
+                    .unwrap_or(0);
+                self.too_large(var, size)
+            })?;
+        }
         let total: f64 = result.values.iter().sum();
         if total <= 0.0 || !total.is_finite() {
-            return Err(QueryError::ImpossibleEvidence);
+            return Err(QueryError::ImpossibleEvidence {
+                evidence: evidence.describe(self),
+            });
         }
         Ok(result)
     }

@@ -1,18 +1,26 @@
 //! The knowledge engine: discrete Bayesian networks read from and written to BIF files, exact
 //! inference for any DAG, likelihood-message templates for recursive belief updates, and
 //! Dirichlet-distributed CPT rows learned online.
+//!
+//! Inference is exact: one marginal by variable elimination, all marginals at once by a junction
+//! tree. No table (a CPT read from a file, a factor, a clique) may have more than
+//! [`MAX_TABLE_ENTRIES`] = 2^27 entries; sizes are computed with checked arithmetic, and a larger
+//! table is refused with a typed error naming the variable and the network (or the file's line)
+//! instead of being allocated.
 
 mod bif;
 mod dirichlet;
 mod error;
 mod factor;
 mod inference;
+mod junction;
 mod network;
 mod template;
 
 pub use bif::write_bif;
 pub use dirichlet::{DirichletCpt, DirichletError};
 pub use error::{BifError, BifErrorKind, QueryError, SourceSpot};
+pub use factor::MAX_TABLE_ENTRIES;
 pub use inference::{Evidence, JointPosterior};
 pub use network::{BayesNet, BayesNetBuilder, Cpt, VarId, Variable, ROW_SUM_TOLERANCE};
 pub use template::{LikelihoodTemplate, TemplateNode, TemplateState, MAX_TEMPLATE_STATES};

@@ -1,14 +1,21 @@
 //! The discrete Bayesian network: variables, their conditional probability tables, and the
 //! validation that turns a parsed BIF document (or a builder) into a network that is known to be
 //! a proper DAG with normalised tables.
+//!
+//! Rows that sum to one within [`ROW_SUM_TOLERANCE`] but not to rounding precision (published
+//! files often write `0.3333333` three times) are divided by their sum on load, so that every
+//! row is a distribution and answers do not depend on which variables a query prunes; the
+//! network records which variables had rows rescaled ([`BayesNet::renormalised`]). Tables whose
+//! size would exceed [`MAX_TABLE_ENTRIES`] are refused.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use crate::knowledge::bif::syntax::{parse_document, Document, Entry, ProbabilityDecl};
 use crate::knowledge::error::{BifError, BifErrorKind, SourceSpot};
+use crate::knowledge::factor::{table_size, TooLarge, MAX_TABLE_ENTRIES};
 
-/// Tolerance within which every CPT row must sum to one.
+/// Tolerance within which every CPT row must sum to one; rows within it are renormalised.
 pub const ROW_SUM_TOLERANCE: f64 = 1e-6;
 
 /// A handle to one variable of a [`BayesNet`].
@@ -58,7 +65,10 @@ pub struct Cpt {
 }
 
 /// A discrete Bayesian network whose structure is a DAG and whose rows are normalised.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Two networks are equal when their names, properties, variables and tables are; the record of
+/// rows renormalised on load is not compared.
+#[derive(Debug, Clone)]
 pub struct BayesNet {
     name: String,
     properties: Vec<String>,
@@ -67,6 +77,16 @@ pub struct BayesNet {
     index: HashMap<String, VarId>,
     children: Vec<Vec<VarId>>,
     topological: Vec<VarId>,
+    renormalised: Vec<(VarId, usize)>,
+}
+
+impl PartialEq for BayesNet {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+            && self.properties == other.properties
+            && self.variables == other.variables
+            && self.cpts == other.cpts
+    }
 }
 
 impl BayesNet {
@@ -157,6 +177,13 @@ impl BayesNet {
         &self.children[id.0]
     }
 
+    /// The variables whose rows were rescaled to sum to one on load (their sums were within
+    /// [`ROW_SUM_TOLERANCE`] of one but off by more than rounding), each with the number of
+    /// rows rescaled, in declaration order.
+    pub fn renormalised(&self) -> &[(VarId, usize)] {
+        &self.renormalised
+    }
+
     /// All variables, parents before children.
     pub fn topological_order(&self) -> &[VarId] {
         &self.topological
@@ -187,8 +214,9 @@ impl BayesNet {
                 },
             });
         }
-        for (r, row) in table.chunks(card).enumerate() {
-            check_row(row, &format!("row {r}")).map_err(|kind| BifError {
+        let mut table = table;
+        for (r, row) in table.chunks_mut(card).enumerate() {
+            normalise_row(row, &format!("row {r}")).map_err(|kind| BifError {
                 spot: spot.clone(),
                 kind,
             })?;
@@ -281,6 +309,7 @@ impl BayesNet {
         }
 
         let mut cpts = Vec::with_capacity(n);
+        let mut renormalised = Vec::new();
         let mut block_lines = Vec::with_capacity(n);
         for (i, block) in blocks.into_iter().enumerate() {
             let name = variables[i].name.as_str();
@@ -292,7 +321,11 @@ impl BayesNet {
                 ));
             };
             block_lines.push(block.line);
-            cpts.push(build_cpt(&variables, &index, i, block, source)?);
+            let (cpt, rescaled) = build_cpt(&variables, &index, i, block, source)?;
+            if rescaled > 0 {
+                renormalised.push((VarId(i), rescaled));
+            }
+            cpts.push(cpt);
         }
 
         let mut children = vec![Vec::new(); n];
@@ -318,12 +351,14 @@ impl BayesNet {
             index,
             children,
             topological,
+            renormalised,
         })
     }
 }
 
-/// Checks one distribution: entries in [0, 1] and a sum of one within tolerance.
-fn check_row(row: &[f64], what: &str) -> Result<(), BifErrorKind> {
+/// Checks one distribution (entries in [0, 1], a sum of one within [`ROW_SUM_TOLERANCE`]) and
+/// divides it by its sum when that is off by more than rounding; true when it did.
+fn normalise_row(row: &mut [f64], what: &str) -> Result<bool, BifErrorKind> {
     if let Some(&value) = row.iter().find(|v| !(0.0..=1.0).contains(*v)) {
         return Err(BifErrorKind::InvalidProbability {
             what: what.to_string(),
@@ -337,7 +372,26 @@ fn check_row(row: &[f64], what: &str) -> Result<(), BifErrorKind> {
             sum,
         });
     }
-    Ok(())
+    // A sum within a few units of rounding is left alone, so that writing a network and reading
+    // it back gives the same numbers bit for bit.
+    if (sum - 1.0).abs() > row.len() as f64 * f64::EPSILON {
+        row.iter_mut().for_each(|v| *v /= sum);
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+/// The error for a table whose size overflows or exceeds [`MAX_TABLE_ENTRIES`].
+fn too_large(cards: &[usize], size: TooLarge) -> BifErrorKind {
+    BifErrorKind::TableTooLarge {
+        entries: size.0,
+        shape: cards
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(" x "),
+        limit: MAX_TABLE_ENTRIES,
+    }
 }
 
 /// The state names of a parent configuration, as a BIF row writes them.
@@ -368,7 +422,7 @@ fn build_cpt(
     child: usize,
     block: ProbabilityDecl,
     source: &str,
-) -> Result<Cpt, BifError> {
+) -> Result<(Cpt, usize), BifError> {
     let name = variables[child].name.as_str();
     let at = |line: usize, kind: BifErrorKind| BifError {
         spot: SourceSpot {
@@ -390,6 +444,10 @@ fn build_cpt(
     }
     let card = variables[child].card();
     let parent_cards: Vec<usize> = parents.iter().map(|p| variables[p.0].card()).collect();
+    let mut shape = parent_cards.clone();
+    shape.push(card);
+    table_size(shape.iter().copied()).map_err(|size| at(block.line, too_large(&shape, size)))?;
+    // Within the limit, so neither product can overflow.
     let rows: usize = parent_cards.iter().product();
 
     // Which line supplied each row, so a bad sum can be reported where it was written.
@@ -489,6 +547,7 @@ fn build_cpt(
     }
 
     let mut config = vec![0; parents.len()];
+    let mut rescaled = 0;
     for r in 0..rows {
         let label = row_label(variables, &parents, &config);
         let line = match (row_lines[r], &default) {
@@ -504,14 +563,21 @@ fn build_cpt(
         } else {
             format!("row ({label})")
         };
-        check_row(&table[r * card..(r + 1) * card], &what).map_err(|kind| at(line, kind))?;
+        if normalise_row(&mut table[r * card..(r + 1) * card], &what)
+            .map_err(|kind| at(line, kind))?
+        {
+            rescaled += 1;
+        }
         next_config(&mut config, &parent_cards);
     }
-    Ok(Cpt {
-        parents,
-        table,
-        properties: block.properties,
-    })
+    Ok((
+        Cpt {
+            parents,
+            table,
+            properties: block.properties,
+        },
+        rescaled,
+    ))
 }
 
 /// Kahn's algorithm over parent lists; on a cycle, returns the nodes of one cycle in order.
@@ -623,8 +689,21 @@ impl BayesNetBuilder {
                     .iter()
                     .map(|p| states_of.get(p.as_str()).map_or(1, |s| s.len()))
                     .collect();
-                let rows: usize = cards.iter().product();
                 let card = states_of.get(child.as_str()).map_or(1, |s| s.len());
+                let mut shape = cards.clone();
+                shape.push(card);
+                if let Err(size) = table_size(shape.iter().copied()) {
+                    return Err(BifError {
+                        spot: SourceSpot {
+                            source: self.name.clone(),
+                            line: 0,
+                            node: Some(child.clone()),
+                        },
+                        kind: too_large(&shape, size),
+                    });
+                }
+                // Within the limit, so the product cannot overflow.
+                let rows: usize = cards.iter().product();
                 if table.len() != rows * card {
                     return Err(BifError {
                         spot: SourceSpot {
