@@ -5,7 +5,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use autonomy::knowledge::{BayesNet, BifErrorKind, Evidence, QueryError, VarId, MAX_TABLE_ENTRIES};
+use autonomy::knowledge::{
+    BayesNet, BifErrorKind, Evidence, QueryError, VarId, MAX_TABLE_ENTRIES, MAX_TREE_ENTRIES,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -341,4 +343,48 @@ fn rows_within_tolerance_are_renormalised_so_answers_do_not_depend_on_the_query(
     e.observe(&net, "B", "y").unwrap();
     let p = net.evidence_probability(&e).unwrap();
     assert!((p - (0.5 + 0.8 + 0.1) / 3.0).abs() < 1e-15, "{p}");
+}
+
+#[test]
+fn a_junction_tree_above_the_total_limit_is_refused_before_allocating() {
+    // Two components, each 27 binary roots with a child of every pair: every clique fits the
+    // table limit (at most 2^27 entries), all of them together (about 2^29) do not.
+    let mut b = BayesNet::builder("two-dense");
+    let roots = 27;
+    for part in 0..2 {
+        for i in 0..roots {
+            let name = format!("R{part}_{i}");
+            b = b
+                .variable(&name, &["0", "1"])
+                .cpt(&name, &[], vec![0.5, 0.5]);
+        }
+        for i in 0..roots {
+            for j in i + 1..roots {
+                let (name, pi, pj) = (
+                    format!("C{part}_{i}_{j}"),
+                    format!("R{part}_{i}"),
+                    format!("R{part}_{j}"),
+                );
+                b = b.variable(&name, &["0", "1"]).cpt(
+                    &name,
+                    &[pi.as_str(), pj.as_str()],
+                    vec![0.5; 8],
+                );
+            }
+        }
+    }
+    let net = b.build().unwrap();
+    let targets: Vec<VarId> = net.ids().collect();
+    match net.posteriors(&targets, &Evidence::new()) {
+        Err(QueryError::TreeTooLarge {
+            network,
+            limit,
+            entries,
+        }) => {
+            assert_eq!(network, "two-dense");
+            assert_eq!(limit, MAX_TREE_ENTRIES);
+            assert!(entries > MAX_TREE_ENTRIES as u64);
+        }
+        other => panic!("{other:?}"),
+    }
 }

@@ -222,6 +222,19 @@ pub enum QueryError {
         /// The limit.
         limit: usize,
     },
+    /// The cliques of the junction tree for all marginals would together exceed
+    /// [`MAX_TREE_ENTRIES`](crate::knowledge::MAX_TREE_ENTRIES).
+    #[error(
+        "network `{network}`: the junction tree for these marginals needs {entries} entries in all, above the limit of {limit} (ask for fewer targets)"
+    )]
+    TreeTooLarge {
+        /// The network's name.
+        network: String,
+        /// The number of entries of all cliques together.
+        entries: u64,
+        /// The limit.
+        limit: usize,
+    },
     /// A template asked of a part of the network that is not a tree under its root.
     #[error("`{node}` cannot be in a likelihood template rooted at `{root}`: {reason}")]
     NotATree {

@@ -8,6 +8,11 @@
 /// the junction tree that would be larger is refused with an error naming it.
 pub const MAX_TABLE_ENTRIES: usize = 1 << 27;
 
+/// The largest number of entries of all cliques of one junction tree together: 2^28 (2 GiB of
+/// `f64`). A query of several marginals whose tree is larger is refused; single marginals, which
+/// hold one clique at a time, may still be answerable.
+pub const MAX_TREE_ENTRIES: usize = 1 << 28;
+
 /// A table that would exceed [`MAX_TABLE_ENTRIES`]: its size, `None` when it overflows `u64`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct TooLarge(pub Option<u64>);

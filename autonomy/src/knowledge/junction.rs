@@ -3,8 +3,10 @@
 //!
 //! The evidence is entered into the CPT factors first (hard observations reduce them, soft
 //! evidence multiplies in), barren nodes are pruned, and the moral graph of what remains is
-//! triangulated by greedy elimination: at each step the variable whose elimination clique has the
-//! fewest fill-in edges, ties broken by the smallest clique table (min-fill, then min-weight).
+//! triangulated by greedy elimination: at each step the variable whose elimination adds the
+//! fewest fill-in edges (min-fill), or the fewest weighted by the sizes of the tables they join
+//! (weighted min-fill), ties broken by the smallest clique table (min-weight). Both orders are
+//! computed and the one whose cliques hold fewer entries in total is used.
 //! Each eliminated variable `v` gives the clique `{v} ∪ neighbours(v)`; its parent is the clique
 //! of the first variable eliminated after `v` among those neighbours, which gives a tree with the
 //! running-intersection property. One upward pass (children before parents, in elimination
@@ -13,13 +15,14 @@
 //!
 //! Messages and beliefs are normalised as they go, so long chains do not underflow; a message
 //! that sums to zero means the evidence is impossible. Every clique table is checked against
-//! [`MAX_TABLE_ENTRIES`](crate::knowledge::MAX_TABLE_ENTRIES) before anything is allocated.
+//! [`MAX_TABLE_ENTRIES`](crate::knowledge::MAX_TABLE_ENTRIES), and all of them together against
+//! [`MAX_TREE_ENTRIES`](crate::knowledge::MAX_TREE_ENTRIES), before anything is allocated.
 
 use std::cmp::Ordering;
 use std::collections::{BTreeSet, BinaryHeap};
 
 use crate::knowledge::error::QueryError;
-use crate::knowledge::factor::{table_size, Factor, TooLarge};
+use crate::knowledge::factor::{table_size, Factor, TooLarge, MAX_TREE_ENTRIES};
 use crate::knowledge::inference::Evidence;
 use crate::knowledge::network::{BayesNet, VarId};
 
@@ -30,10 +33,19 @@ pub(crate) struct Step {
     pub clique: Vec<usize>,
 }
 
-/// The score of a candidate: fill-in edges first, then the log2 size of its clique table.
+/// How a greedy order counts the fill-in edges of a candidate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fill {
+    /// Each fill-in edge counts one.
+    Count,
+    /// Each fill-in edge `a - b` counts `card(a) * card(b)`.
+    Weighted,
+}
+
+/// The score of a candidate: fill-in first, then the log2 size of its clique table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Score {
-    fill: usize,
+    fill: f64,
     log_weight: f64,
     var: usize,
 }
@@ -45,7 +57,7 @@ impl Ord for Score {
     fn cmp(&self, other: &Self) -> Ordering {
         other
             .fill
-            .cmp(&self.fill)
+            .total_cmp(&self.fill)
             .then_with(|| other.log_weight.total_cmp(&self.log_weight))
             .then_with(|| other.var.cmp(&self.var))
     }
@@ -57,10 +69,11 @@ impl PartialOrd for Score {
     }
 }
 
-/// A greedy min-fill (ties: min-weight) elimination order of the `eliminable` variables of the
-/// interaction graph of `scopes`. Variables that are in a scope but not eliminable stay in the
-/// graph and are never eliminated. Fails, naming the variable, when the best next clique would
-/// exceed the table limit.
+/// A greedy elimination order of the `eliminable` variables of the interaction graph of
+/// `scopes`: min-fill or weighted min-fill (ties: min-weight), whichever gives fewer clique
+/// entries in total. Variables that are in a scope but not eliminable stay in the graph and are
+/// never eliminated. Fails, naming the variable, when both orders need a clique above the table
+/// limit.
 pub(crate) fn elimination_order<'a>(
     scopes: impl IntoIterator<Item = &'a [usize]>,
     cards: &[usize],
@@ -78,16 +91,43 @@ pub(crate) fn elimination_order<'a>(
             }
         }
     }
+    let total = |order: &[Step]| -> f64 {
+        order
+            .iter()
+            .map(|s| s.clique.iter().map(|&u| cards[u] as f64).product::<f64>())
+            .sum()
+    };
+    let plain = greedy_order(adj.clone(), cards, eliminable, Fill::Count);
+    let weighted = greedy_order(adj, cards, eliminable, Fill::Weighted);
+    match (plain, weighted) {
+        (Ok(a), Ok(b)) => Ok(if total(&b) < total(&a) { b } else { a }),
+        (Ok(a), Err(_)) => Ok(a),
+        (Err(_), Ok(b)) => Ok(b),
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
+/// One greedy order over the graph `adj`, scoring fill-in as `fill` says.
+fn greedy_order(
+    mut adj: Vec<BTreeSet<usize>>,
+    cards: &[usize],
+    eliminable: &[bool],
+    fill_kind: Fill,
+) -> Result<Vec<Step>, (usize, TooLarge)> {
+    let n = cards.len();
     let log_card: Vec<f64> = cards.iter().map(|&c| (c.max(1) as f64).log2()).collect();
     let score = |adj: &[BTreeSet<usize>], v: usize| -> Score {
         let nb = &adj[v];
-        let mut fill = 0;
+        let mut fill = 0.0;
         for (i, &a) in nb.iter().enumerate() {
-            fill += nb
-                .iter()
-                .skip(i + 1)
-                .filter(|&&b| !adj[a].contains(&b))
-                .count();
+            for &b in nb.iter().skip(i + 1) {
+                if !adj[a].contains(&b) {
+                    fill += match fill_kind {
+                        Fill::Count => 1.0,
+                        Fill::Weighted => cards[a] as f64 * cards[b] as f64,
+                    };
+                }
+            }
         }
         let log_weight = log_card[v] + nb.iter().map(|&u| log_card[u]).sum::<f64>();
         Score {
@@ -251,6 +291,22 @@ impl BayesNet {
             limit: crate::knowledge::MAX_TABLE_ENTRIES,
         })?;
 
+        let mut entries: u64 = 0;
+        for step in &order {
+            // Each clique is within MAX_TABLE_ENTRIES, so neither product nor sum overflows.
+            entries += step
+                .clique
+                .iter()
+                .map(|&u| cards[u] as u64)
+                .product::<u64>();
+        }
+        if entries > MAX_TREE_ENTRIES as u64 {
+            return Err(QueryError::TreeTooLarge {
+                network: self.name().to_string(),
+                entries,
+                limit: MAX_TREE_ENTRIES,
+            });
+        }
         let mut position = vec![usize::MAX; n];
         for (k, step) in order.iter().enumerate() {
             position[step.var] = k;

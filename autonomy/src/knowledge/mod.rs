@@ -6,7 +6,8 @@
 //! tree. No table (a CPT read from a file, a factor, a clique) may have more than
 //! [`MAX_TABLE_ENTRIES`] = 2^27 entries; sizes are computed with checked arithmetic, and a larger
 //! table is refused with a typed error naming the variable and the network (or the file's line)
-//! instead of being allocated.
+//! instead of being allocated. The cliques of one junction tree may hold at most
+//! [`MAX_TREE_ENTRIES`] = 2^28 entries together.
 
 mod bif;
 mod dirichlet;
@@ -20,7 +21,7 @@ mod template;
 pub use bif::write_bif;
 pub use dirichlet::{DirichletCpt, DirichletError};
 pub use error::{BifError, BifErrorKind, QueryError, SourceSpot};
-pub use factor::MAX_TABLE_ENTRIES;
+pub use factor::{MAX_TABLE_ENTRIES, MAX_TREE_ENTRIES};
 pub use inference::{Evidence, JointPosterior};
 pub use network::{BayesNet, BayesNetBuilder, Cpt, VarId, Variable, ROW_SUM_TOLERANCE};
 pub use template::{LikelihoodTemplate, TemplateNode, TemplateState, MAX_TEMPLATE_STATES};
