@@ -329,6 +329,10 @@ fn rows_within_tolerance_are_renormalised_so_answers_do_not_depend_on_the_query(
     assert_eq!(net.renormalised(), &[(a, 1), (c, 1)]);
     let row_sum: f64 = net.cpt(a).table.iter().sum();
     assert!((row_sum - 1.0).abs() <= 3.0 * f64::EPSILON);
+    // Written and read back, the rescaled rows are kept bit for bit and not rescaled again.
+    let again = BayesNet::from_bif_str(&autonomy::knowledge::write_bif(&net), "again.bif").unwrap();
+    assert_eq!(again, net);
+    assert!(again.renormalised().is_empty());
     // B alone prunes C (barren); B with C keeps it. Before renormalisation these differed by
     // about 1e-7.
     let e = Evidence::new();

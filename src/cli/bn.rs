@@ -61,7 +61,7 @@ fn load(file: &std::path::Path) -> Result<BayesNet, Failure> {
             names.push(format!("and {} more", rescaled.len() - NAMED));
         }
         tracing::warn!(
-            "{}: renormalised {rows} CPT row(s) that summed to 1 only within {} in {} variable(s): {}",
+            "{}: renormalised {rows} CPT row(s) that summed to 1 only within {:e} in {} variable(s): {}",
             file.display(),
             autonomy::knowledge::ROW_SUM_TOLERANCE,
             rescaled.len(),

@@ -374,7 +374,7 @@ fn normalise_row(row: &mut [f64], what: &str) -> Result<bool, BifErrorKind> {
     }
     // A sum within a few units of rounding is left alone, so that writing a network and reading
     // it back gives the same numbers bit for bit.
-    if (sum - 1.0).abs() > row.len() as f64 * f64::EPSILON {
+    if (sum - 1.0).abs() > 4.0 * row.len() as f64 * f64::EPSILON {
         row.iter_mut().for_each(|v| *v /= sum);
         return Ok(true);
     }
