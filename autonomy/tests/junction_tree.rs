@@ -289,7 +289,7 @@ fn a_cpt_whose_size_overflows_or_exceeds_the_limit_is_refused_at_its_line() {
     // 64 binary parents and a binary child: 2^65 entries (overflows u64); 40 parents: 2^41.
     for (parents, entries) in [(64, None), (40, Some(1u64 << 41))] {
         let err = BayesNet::from_bif_str(&wide_cpt_bif(parents), "wide.bif").unwrap_err();
-        assert_eq!(err.spot.line, parents as usize + 3, "{err}");
+        assert_eq!(err.spot.line, parents + 3, "{err}");
         assert_eq!(err.spot.node.as_deref(), Some("P0"));
         match &err.kind {
             BifErrorKind::TableTooLarge {
