@@ -43,13 +43,21 @@ fn check(json: &str, bif: Option<&str>) -> usize {
         for (var, lik) in &q.soft {
             e.likelihood(&net, var, lik).unwrap();
         }
-        for (var, want) in &q.posteriors {
+        // All marginals at once (the junction tree) and one at a time (variable elimination).
+        let targets: Vec<_> = q.posteriors.keys().map(|v| net.var(v).unwrap()).collect();
+        let all = net.posteriors(&targets, &e).unwrap();
+        for ((var, want), from_tree) in q.posteriors.iter().zip(&all) {
             let got = net.posterior(net.var(var).unwrap(), &e).unwrap();
             assert_eq!(got.len(), want.len());
-            for (g, w) in got.iter().zip(want) {
+            assert_eq!(from_tree.len(), want.len());
+            for ((g, t), w) in got.iter().zip(from_tree).zip(want) {
                 assert!(
                     (g - w).abs() < 1e-9,
                     "{json} query {qi} {var}: {got:?} vs pyAgrum {want:?}"
+                );
+                assert!(
+                    (t - w).abs() < 1e-9,
+                    "{json} query {qi} {var}: junction tree {from_tree:?} vs pyAgrum {want:?}"
                 );
             }
             checked += 1;

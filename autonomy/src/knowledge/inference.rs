@@ -112,19 +112,15 @@ impl Evidence {
 
     /// The evidence in words: `X=x` for observations, `Y~[l0, l1]` for likelihoods.
     pub fn describe(&self, net: &BayesNet) -> String {
-        let name = |id: VarId| {
-            net.ids()
-                .nth(id.0)
-                .map_or_else(|| format!("#{}", id.0), |v| net.variable(v).name.clone())
-        };
+        // Handles of another network may be out of range: they are shown by number.
+        let known = |id: VarId| (id.0 < net.len()).then(|| net.variable(id));
+        let name = |id: VarId| known(id).map_or_else(|| format!("#{}", id.0), |v| v.name.clone());
         let mut parts: Vec<String> = self
             .hard
             .iter()
             .map(|(&id, &s)| {
-                let state = net
-                    .ids()
-                    .nth(id.0)
-                    .and_then(|v| net.variable(v).states.get(s).cloned())
+                let state = known(id)
+                    .and_then(|v| v.states.get(s).cloned())
                     .unwrap_or_else(|| format!("#{s}"));
                 format!("{}={state}", name(id))
             })
