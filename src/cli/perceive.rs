@@ -88,8 +88,8 @@ pub(super) struct TrainArgs {
     /// Where to write the model (JSON).
     #[arg(long)]
     pub(super) out: PathBuf,
-    /// Folds of the held-out evaluation (frames split by name order, frame i in fold i mod K);
-    /// 0 or 1 skips it.
+    /// Folds of the held-out evaluation; frames whose names share their first run of digits
+    /// (one sol, one scene) stay in one fold. 0 or 1 skips it.
     #[arg(long, default_value_t = 5)]
     pub(super) folds: usize,
     /// Boosting rounds.

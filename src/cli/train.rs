@@ -17,6 +17,39 @@ use super::{Failure, InputError as _, RuntimeError as _};
 /// superpixels between `1 - MIXED` and `MIXED` straddle an outline and are left out.
 const MIXED: f32 = 0.7;
 
+/// The group of a frame for the folds: the first run of digits in its name (a sol, a scene,
+/// a sequence number), so that frames of one scene never sit on both sides of a fold; a name
+/// without digits is its own group.
+fn group_key(name: &str) -> String {
+    let digits: String = name
+        .chars()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(char::is_ascii_digit)
+        .collect();
+    if digits.is_empty() {
+        name.to_string()
+    } else {
+        digits
+    }
+}
+
+/// The fold of every frame: groups (per set, by [`group_key`]) dealt round-robin in name order.
+fn assign_folds(frames: &[Frame], folds: usize) -> Vec<usize> {
+    let mut groups: Vec<(usize, String)> = frames
+        .iter()
+        .map(|f| (f.set, group_key(&f.image.name)))
+        .collect();
+    groups.sort();
+    groups.dedup();
+    frames
+        .iter()
+        .map(|f| {
+            let key = (f.set, group_key(&f.image.name));
+            groups.binary_search(&key).unwrap_or(0) % folds
+        })
+        .collect()
+}
+
 struct Frame {
     set: usize,
     image: LabelledImage,
@@ -119,12 +152,18 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
     .runtime()?;
     if args.folds >= 2 {
         let folds = args.folds.min(frames.len());
+        let fold_of = assign_folds(&frames, folds);
         let bar = progress(folds, "folds");
         let mut per_set: Vec<Vec<perception::ImageScore>> = vec![Vec::new(); sets.len()];
         for fold in 0..folds {
-            let model = fit(&frames, |i| i % folds != fold, &train_config, String::new())?;
+            let model = fit(
+                &frames,
+                |i| fold_of[i] != fold,
+                &train_config,
+                String::new(),
+            )?;
             for (i, frame) in frames.iter().enumerate() {
-                if i % folds != fold {
+                if fold_of[i] != fold {
                     continue;
                 }
                 let segmenter = classify(segmenters[frame.set].clone().with_model(model.clone()))?;

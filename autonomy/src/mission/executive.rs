@@ -193,7 +193,7 @@ impl MissionSetup {
             let next = motion.apply(pose);
             safety.motion_is_safe(centre(pose), centre(next))
         });
-        let segmenter = RockSegmenter::new(config.perception, ground)?;
+        let segmenter = RockSegmenter::new(config.perception.clone(), ground)?;
         Ok(Self {
             config,
             setting,
