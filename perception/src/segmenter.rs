@@ -11,7 +11,7 @@ use crate::classify::{classify, GroundModel, SuperpixelClass};
 use crate::config::{Classifier, FeatureThresholds, PerceptionConfig, RockConfig};
 use crate::descriptors::{describe, Descriptors};
 use crate::error::{CvContext as _, PerceptionError};
-use crate::learned::{self, builtin_model, FeatureVector, SuperpixelModel};
+use crate::learned::{self, builtin_model, CompiledModel, FeatureVector, SuperpixelModel};
 use crate::raster::{bgr_mat, check_colour_frame};
 use crate::rocks::{instances, Measure, RockDetection};
 use crate::superpixel::{self, Superpixels};
@@ -156,7 +156,7 @@ struct Working {
 pub struct RockSegmenter {
     config: PerceptionConfig,
     ground: Option<(GroundModel, u32, u32)>,
-    learned: Option<Arc<SuperpixelModel>>,
+    learned: Option<Arc<CompiledModel>>,
 }
 
 /// The superpixels of one labelled frame as training samples.
@@ -176,7 +176,9 @@ impl RockSegmenter {
         config.validate()?;
         let learned = match (config.classifier, &config.model) {
             (Classifier::Thresholds, _) => None,
-            (Classifier::Learned, Some(path)) => Some(Arc::new(SuperpixelModel::load(path)?)),
+            (Classifier::Learned, Some(path)) => {
+                Some(Arc::new(CompiledModel::new(SuperpixelModel::load(path)?)?))
+            }
             (Classifier::Learned, None) => Some(builtin_model()?),
         };
         let mut segmenter = Self {
@@ -198,14 +200,13 @@ impl RockSegmenter {
     /// This segmenter with a learned superpixel classifier in place of the thresholds (the
     /// thresholds still tell shadow from ground among the superpixels it does not call rock).
     pub fn with_model(mut self, model: SuperpixelModel) -> Result<Self, PerceptionError> {
-        model.check()?;
-        self.learned = Some(Arc::new(model));
+        self.learned = Some(Arc::new(CompiledModel::new(model)?));
         Ok(self)
     }
 
     /// The learned classifier in use, if any.
     pub fn model(&self) -> Option<&SuperpixelModel> {
-        self.learned.as_deref()
+        self.learned.as_deref().map(CompiledModel::model)
     }
 
     /// The superpixels of a frame as training samples against its rock mask (one byte per
@@ -320,17 +321,30 @@ impl RockSegmenter {
         }
         let config = &self.config;
         let (work, sp, desc, model) = self.describe_frame(frame)?;
-        let mut classes = classify(&desc, &model, &config.classify);
-        if let Some(learned) = &self.learned {
-            let features = learned::features(&desc, &model, sp.height);
-            for (class, x) in classes.iter_mut().zip(&features) {
-                if learned.probability(x) >= learned.threshold {
-                    *class = SuperpixelClass::Rock;
-                } else if *class == SuperpixelClass::Rock {
-                    *class = SuperpixelClass::Ground;
-                }
+        let classes = match &self.learned {
+            // The model decides rock; of the rest, what the thresholds call shadow is shadow
+            // (the neighbourhood vote only settles rock against ground, which is decided).
+            Some(learned) => {
+                let features = learned::features(&desc, &model, sp.height);
+                learned
+                    .rocks(&features)
+                    .into_iter()
+                    .zip(&desc.stats)
+                    .map(|(rock, s)| {
+                        if rock {
+                            SuperpixelClass::Rock
+                        } else if model.threshold_class(s, &config.classify)
+                            == Some(SuperpixelClass::Shadow)
+                        {
+                            SuperpixelClass::Shadow
+                        } else {
+                            SuperpixelClass::Ground
+                        }
+                    })
+                    .collect()
             }
-        }
+            None => classify(&desc, &model, &config.classify),
+        };
         let mask = rock_mask(
             &sp,
             &classes,

@@ -21,10 +21,17 @@ fn mastcam() -> LabelledSet {
 #[test]
 fn the_built_in_model_segments_real_frames_it_has_not_seen() {
     let set = mastcam();
-    assert!(set.ground.is_none(), "the real set has no bare-ground frame");
+    assert!(
+        set.ground.is_none(),
+        "the real set has no bare-ground frame"
+    );
     let report = evaluate(&set, PerceptionConfig::default(), GSD_M).unwrap();
     // Floors a little under the figures measured when the model was shipped (docs/perception.md).
-    assert!(report.pixel_iou >= 0.70, "pixel IoU {:.3}", report.pixel_iou);
+    assert!(
+        report.pixel_iou >= 0.70,
+        "pixel IoU {:.3}",
+        report.pixel_iou
+    );
     assert!(report.precision >= 0.5, "precision {:.3}", report.precision);
     assert!(report.recall >= 0.5, "recall {:.3}", report.recall);
     // The threshold classifier, tuned on renderings, does far worse on the same frames: the
@@ -50,7 +57,9 @@ fn rocks_larger_than_the_old_size_cap_are_reported() {
     let mut large = 0;
     for image in &mastcam().images {
         let frame = read_frame(&image.image).unwrap();
-        let seg = segmenter.detect(&frame, &camera_for(&frame, GSD_M)).unwrap();
+        let seg = segmenter
+            .detect(&frame, &camera_for(&frame, GSD_M))
+            .unwrap();
         large += seg
             .rocks
             .iter()
@@ -110,7 +119,9 @@ fn dark_rock_and_shadow() -> (Frame, Vec<bool>, Vec<bool>) {
 fn a_dark_rock_is_a_rock_and_a_cast_shadow_is_not() {
     let (frame, rock, shadow) = dark_rock_and_shadow();
     let segmenter = RockSegmenter::new(PerceptionConfig::default(), None).unwrap();
-    let seg = segmenter.detect(&frame, &camera_for(&frame, GSD_M)).unwrap();
+    let seg = segmenter
+        .detect(&frame, &camera_for(&frame, GSD_M))
+        .unwrap();
     let detected = seg.rock_mask();
     let share = |region: &[bool]| {
         let n = region.iter().filter(|&&r| r).count();
