@@ -321,7 +321,7 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     fn default() -> Self {
         Self {
-            rounds: 200,
+            rounds: 120,
             depth: 4,
             learning_rate: 0.1,
             l2: 1.0,
