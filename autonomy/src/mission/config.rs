@@ -9,7 +9,9 @@ use crate::plan::{ImctsConfig, MctsConfig};
 /// What the rover's perception really delivers, measured on a labelled set of its own frames
 /// (`continuum sim labelled-set`, then `continuum perceive eval`, which prints both): the
 /// planner's and the belief's camera model. The defaults are the figures of the simulated lab
-/// (`continuum sim labelled-set --frames 80 --seed 7`; `docs/decisions/0009-mars-lab-scales.md`).
+/// with the built-in learned rock classifier, on a lab it was not trained on
+/// (`continuum sim labelled-set --frames 80 --seed 11`; `docs/decisions/0009-mars-lab-scales.md`,
+/// `docs/decisions/0010-learned-rock-classifier.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraModelConfig {
@@ -25,22 +27,22 @@ pub struct CameraModelConfig {
 impl Default for CameraModelConfig {
     fn default() -> Self {
         Self {
-            detected_rocks_per_frame: Some(4.40),
+            detected_rocks_per_frame: Some(4.06),
             confusion: Some([
                 [
-                    [0.688, 0.303, 0.009],
-                    [0.309, 0.526, 0.165],
-                    [0.235, 0.221, 0.544],
+                    [0.763, 0.237, 0.000],
+                    [0.116, 0.653, 0.231],
+                    [0.012, 0.141, 0.847],
                 ],
                 [
-                    [0.855, 0.145, 0.000],
-                    [0.054, 0.865, 0.081],
-                    [0.019, 0.113, 0.868],
+                    [0.976, 0.024, 0.000],
+                    [0.127, 0.827, 0.045],
+                    [0.000, 0.103, 0.897],
                 ],
                 [
-                    [0.963, 0.037, 0.000],
-                    [0.244, 0.744, 0.012],
-                    [0.000, 0.563, 0.437],
+                    [1.000, 0.000, 0.000],
+                    [0.470, 0.520, 0.010],
+                    [0.011, 0.438, 0.551],
                 ],
             ]),
         }
