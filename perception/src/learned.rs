@@ -415,7 +415,7 @@ impl CompiledModel {
             let mut i = 0usize;
             for _ in 0..self.depth {
                 let v = x.get(usize::from(f[i])).copied().unwrap_or(0.0);
-                i = 2 * i + 1 + usize::from(!(v < th[i]));
+                i = 2 * i + 1 + usize::from(goes_right(v, th[i]));
             }
             logit += leaf[i - internal];
         }
@@ -445,7 +445,7 @@ impl CompiledModel {
                 for _ in 0..self.depth {
                     // Features are below FEATURES (checked when the model was laid out).
                     let v = x.get(usize::from(f[i])).copied().unwrap_or(0.0);
-                    i = 2 * i + 1 + usize::from(!(v < th[i]));
+                    i = 2 * i + 1 + usize::from(goes_right(v, th[i]));
                 }
                 *l += leaf[i - internal];
             }
@@ -509,6 +509,11 @@ pub fn builtin_model() -> Result<Arc<CompiledModel>, PerceptionError> {
             key: "model (built-in)".to_string(),
             detail,
         })
+}
+
+/// A split sends `v` right unless `v < threshold` (so NaN goes right, as in [`Tree`]).
+fn goes_right(v: f32, threshold: f32) -> bool {
+    v >= threshold || v.is_nan()
 }
 
 fn sigmoid(x: f32) -> f32 {

@@ -206,7 +206,7 @@ fn a_labelled_set_on_disk_scores_as_the_frames_in_memory() {
     assert_eq!(set.images.len(), 3);
     assert!(set.images.iter().any(|i| i.rocks.is_some()));
     let cfg = config(SlicConfig::default());
-    let on_disk = evaluate(&set, cfg, spec.ground_sampling_m).unwrap();
+    let on_disk = evaluate(&set, cfg.clone(), spec.ground_sampling_m).unwrap();
     let in_memory = score(&RockSegmenter::new(cfg, None).unwrap(), &spec, 300..303);
     assert!((on_disk.pixel_iou - in_memory.pixel_iou).abs() < 1e-12);
     assert_eq!(on_disk.recall, in_memory.recall);
@@ -223,7 +223,7 @@ fn a_broken_labelled_set_is_an_error_naming_the_file() {
     write_labelled_set(&dir, &spec, &[310]);
     std::fs::remove_file(dir.join("f310.mask.png")).unwrap();
     let err = LabelledSet::open(&dir)
-        .and_then(|set| evaluate(&set, cfg, spec.ground_sampling_m))
+        .and_then(|set| evaluate(&set, cfg.clone(), spec.ground_sampling_m))
         .unwrap_err();
     assert!(err.to_string().contains("f310"), "{err}");
     // A corrupt frame.
@@ -231,7 +231,7 @@ fn a_broken_labelled_set_is_an_error_naming_the_file() {
     write_labelled_set(&dir, &spec, &[311]);
     std::fs::write(dir.join("f311.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
     let err = LabelledSet::open(&dir)
-        .and_then(|set| evaluate(&set, cfg, spec.ground_sampling_m))
+        .and_then(|set| evaluate(&set, cfg.clone(), spec.ground_sampling_m))
         .unwrap_err();
     assert!(err.to_string().contains("f311.png"), "{err}");
     // A mask of the wrong size.
@@ -240,7 +240,7 @@ fn a_broken_labelled_set_is_an_error_naming_the_file() {
     let small = mask_frame(10, 10, &[0u8; 100]).unwrap();
     write_png(&dir.join("f312.mask.png"), &small).unwrap();
     let err = LabelledSet::open(&dir)
-        .and_then(|set| evaluate(&set, cfg, spec.ground_sampling_m))
+        .and_then(|set| evaluate(&set, cfg.clone(), spec.ground_sampling_m))
         .unwrap_err();
     assert!(err.to_string().contains("f312.mask.png"), "{err}");
     // Features that do not parse.
@@ -248,7 +248,7 @@ fn a_broken_labelled_set_is_an_error_naming_the_file() {
     write_labelled_set(&dir, &spec, &[313]);
     std::fs::write(dir.join("f313.rocks.json"), "{\"rocks\": [{\"label\": 1}").unwrap();
     let err = LabelledSet::open(&dir)
-        .and_then(|set| evaluate(&set, cfg, spec.ground_sampling_m))
+        .and_then(|set| evaluate(&set, cfg.clone(), spec.ground_sampling_m))
         .unwrap_err();
     assert!(err.to_string().contains("f313.rocks.json"), "{err}");
     for name in ["nomask", "corrupt", "size", "json"] {
