@@ -20,6 +20,14 @@ pub struct UvReading {
 /// The blue-to-red ratio of a UV-lit colour frame and its level.
 pub fn uv_level(frame: &Frame, thresholds: &LevelThresholds) -> Result<UvReading, PerceptionError> {
     check_colour_frame(frame, "UV frame")?;
+    if frame.encoding.channels() != 3 {
+        // The level is a ratio of blue to red: a grey frame cannot tell it.
+        return Err(PerceptionError::WrongChannels {
+            what: "UV frame".to_string(),
+            found: frame.encoding.channels(),
+            expected: "3 (a colour frame, rgb8 or bgr8: the UV level is blue over red)".to_string(),
+        });
+    }
     thresholds.validate("uv_thresholds")?;
     let (ri, bi) = match frame.encoding {
         PixelEncoding::Bgr8 => (2, 0),

@@ -265,8 +265,27 @@ fn frames_the_pipeline_cannot_use_are_errors_not_panics() {
         segmenter.detect(&tiny, &camera),
         Err(PerceptionError::InvalidFrame { .. })
     ));
+    // A monochrome camera's frame is segmented (grey in all channels); flat grey has no rock.
     let grey = Frame::new(0.0, 64, 48, PixelEncoding::Mono8, vec![90; 64 * 48]).unwrap();
-    assert!(segmenter.detect(&grey, &camera_for(&grey, 0.0005)).is_err());
+    let seg = segmenter.detect(&grey, &camera_for(&grey, 0.0005)).unwrap();
+    assert!(
+        seg.rocks.is_empty(),
+        "{} rocks on flat grey",
+        seg.rocks.len()
+    );
+    // A grey version of a synthetic scene still finds rocks.
+    let scene = synth::scene(&synth::Spec::vga(), 101);
+    let luma: Vec<u8> = scene
+        .image
+        .rgb
+        .chunks_exact(3)
+        .map(|p| {
+            (0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2])) as u8
+        })
+        .collect();
+    let grey = Frame::new(0.0, 640, 480, PixelEncoding::Mono8, luma).unwrap();
+    let seg = segmenter.detect(&grey, &camera_for(&grey, 0.0005)).unwrap();
+    assert!(!seg.rocks.is_empty(), "no rock in a grey scene");
 }
 
 #[test]
