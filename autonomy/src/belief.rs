@@ -41,7 +41,7 @@ impl Default for KernelConfig {
 
 /// Why a kernel cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("spatial kernel needs sigma_cells > 0 and cutoff_cells >= 0, both finite (got sigma {sigma}, cutoff {cutoff})")]
+#[error("spatial kernel needs sigma_cells > 0 and cutoff_cells in 0..=256, both finite (got sigma {sigma}, cutoff {cutoff})")]
 pub struct KernelError {
     /// The sigma given.
     pub sigma: f64,
@@ -67,7 +67,13 @@ impl SpatialKernel {
             sigma_cells: sigma,
             cutoff_cells: cutoff,
         } = config;
-        if !(sigma.is_finite() && sigma > 0.0 && cutoff.is_finite() && cutoff >= 0.0) {
+        // A cutoff of 256 cells already reaches 2e5 cells per reading; beyond it the kernel is
+        // a request for unbounded work, not a setting.
+        if !(sigma.is_finite()
+            && sigma > 0.0
+            && cutoff.is_finite()
+            && (0.0..=256.0).contains(&cutoff))
+        {
             return Err(KernelError { sigma, cutoff });
         }
         let reach = cutoff.floor() as i32;

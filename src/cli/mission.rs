@@ -43,7 +43,22 @@ pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))
+    let file: MissionFile =
+        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    file.validate()
+        .with_context(|| format!("configuration {}", path.display()))?;
+    Ok(file)
+}
+
+impl MissionFile {
+    /// Checks both tables before any work; the error names the key.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        self.mission.validate()?;
+        self.sim
+            .validate()
+            .map_err(|e| anyhow::anyhow!("`sim`: {e}"))?;
+        Ok(())
+    }
 }
 
 #[derive(Debug, Args)]

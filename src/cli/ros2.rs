@@ -46,6 +46,12 @@ fn load(path: Option<&Path>) -> anyhow::Result<RoverFile> {
     file.ros2
         .validate()
         .map_err(|e| anyhow!("configuration {}: {e}", path.display()))?;
+    file.mission
+        .validate()
+        .map_err(|e| anyhow!("configuration {}: {e}", path.display()))?;
+    file.sim
+        .validate()
+        .map_err(|e| anyhow!("configuration {}: `sim`: {e}", path.display()))?;
     Ok(file)
 }
 

@@ -135,3 +135,183 @@ impl Default for MissionConfig {
         }
     }
 }
+
+/// A mission setting that cannot work, by its key below `[mission]`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("`mission.{key}`: {reason}")]
+pub struct MissionConfigError {
+    /// The offending key.
+    pub key: String,
+    /// Why it is refused.
+    pub reason: String,
+}
+
+impl MissionConfig {
+    /// Checks every setting before any work: finite, in range, consistent.
+    pub fn validate(&self) -> Result<(), MissionConfigError> {
+        let bad = |key: &str, reason: String| {
+            Err(MissionConfigError {
+                key: key.to_string(),
+                reason,
+            })
+        };
+        if self.budget == 0 || self.budget > 100_000 {
+            return bad("budget", format!("{} is outside 1..=100000", self.budget));
+        }
+        for (key, cost) in [("camera_cost", self.camera_cost), ("uv_cost", self.uv_cost)] {
+            if cost == 0 {
+                return bad(key, "must be positive".to_string());
+            }
+        }
+        // (key, value, lowest, highest); the bounds keep the lab's lattice and maps within a
+        // few million cells.
+        let ranges = [
+            ("cell_size_m", self.cell_size_m, 0.05, 10.0),
+            ("rock_cell_m", self.rock_cell_m, 0.005, 1.0),
+            ("rock_density", self.rock_density, 0.0, 1.0),
+            (
+                "localisation_margin_m",
+                self.localisation_margin_m,
+                0.0,
+                2.0,
+            ),
+            ("association_radius_m", self.association_radius_m, 0.0, 1.0),
+            ("drive_retry_wait_s", self.drive_retry_wait_s, 0.0, 60.0),
+        ];
+        for (key, v, lo, hi) in ranges {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return bad(key, format!("{v} is outside {lo}..={hi}"));
+            }
+        }
+        if self.association_radius_m <= 0.0 {
+            return bad("association_radius_m", "must be positive".to_string());
+        }
+        if self.rock_cell_m > self.cell_size_m {
+            return bad(
+                "rock_cell_m",
+                format!(
+                    "{} is larger than a location cell ({} m)",
+                    self.rock_cell_m, self.cell_size_m
+                ),
+            );
+        }
+        for (key, v) in [
+            ("capture_attempts", self.capture_attempts),
+            ("max_failed_actions", self.max_failed_actions),
+        ] {
+            if !(1..=100).contains(&v) {
+                return bad(key, format!("{v} is outside 1..=100"));
+            }
+        }
+        if self.drive_retries > 100 {
+            return bad(
+                "drive_retries",
+                format!("{} is outside 0..=100", self.drive_retries),
+            );
+        }
+        crate::belief::SpatialKernel::new(self.kernel).map_err(|e| MissionConfigError {
+            key: "kernel".to_string(),
+            reason: e.to_string(),
+        })?;
+        crate::plan::check_planners(self.greedy_samples, &self.mcts, &self.imcts).map_err(
+            |(key, reason)| MissionConfigError {
+                key: key.to_string(),
+                reason,
+            },
+        )?;
+        if let Some(r) = self.camera_model.detected_rocks_per_frame {
+            if !(r.is_finite() && (0.0..=1000.0).contains(&r)) {
+                return bad(
+                    "camera_model.detected_rocks_per_frame",
+                    format!("{r} is outside 0..=1000"),
+                );
+            }
+        }
+        if let Some(confusion) = &self.camera_model.confusion {
+            for (f, feature) in confusion.iter().enumerate() {
+                for (t, row) in feature.iter().enumerate() {
+                    let sum: f64 = row.iter().sum();
+                    if row
+                        .iter()
+                        .any(|p| !(p.is_finite() && (0.0..=1.0).contains(p)))
+                        || (sum - 1.0).abs() > 0.01
+                    {
+                        return bad(
+                            "camera_model.confusion",
+                            format!(
+                                "feature {f}, true level {t}: {row:?} is not a distribution \
+                                 (probabilities in [0, 1] summing to 1 within 0.01)"
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        self.drive.validate().map_err(|e| MissionConfigError {
+            key: "drive".to_string(),
+            reason: e.to_string(),
+        })?;
+        self.perception.validate().map_err(|e| MissionConfigError {
+            key: "perception".to_string(),
+            reason: e.to_string(),
+        })?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod validation_tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_pass_and_each_bad_value_is_named() {
+        MissionConfig::default().validate().unwrap();
+        let cases: Vec<(&str, Box<dyn Fn(&mut MissionConfig)>)> = vec![
+            ("uv_cost", Box::new(|c| c.uv_cost = 0)),
+            ("camera_cost", Box::new(|c| c.camera_cost = 0)),
+            ("cell_size_m", Box::new(|c| c.cell_size_m = 0.001)),
+            (
+                "localisation_margin_m",
+                Box::new(|c| c.localisation_margin_m = -0.1),
+            ),
+            (
+                "localisation_margin_m",
+                Box::new(|c| c.localisation_margin_m = f64::NAN),
+            ),
+            (
+                "localisation_margin_m",
+                Box::new(|c| c.localisation_margin_m = 100.0),
+            ),
+            (
+                "association_radius_m",
+                Box::new(|c| c.association_radius_m = f64::NAN),
+            ),
+            (
+                "association_radius_m",
+                Box::new(|c| c.association_radius_m = -1.0),
+            ),
+            ("capture_attempts", Box::new(|c| c.capture_attempts = 0)),
+            ("max_failed_actions", Box::new(|c| c.max_failed_actions = 0)),
+            (
+                "drive_retry_wait_s",
+                Box::new(|c| c.drive_retry_wait_s = f64::NAN),
+            ),
+            ("drive", Box::new(|c| c.drive.timeout_s = 0.0)),
+            ("drive", Box::new(|c| c.drive.pid.linear.kp = f64::NAN)),
+            ("kernel", Box::new(|c| c.kernel.cutoff_cells = 1e9)),
+            (
+                "mcts.iterations",
+                Box::new(|c| {
+                    c.mcts.iterations = 1_000_000_000_000;
+                    c.mcts.time_limit_s = None;
+                }),
+            ),
+        ];
+        for (key, change) in cases {
+            let mut c = MissionConfig::default();
+            change(&mut c);
+            let e = c.validate().unwrap_err();
+            assert!(e.key.starts_with(key), "expected `{key}`, got {e}");
+        }
+    }
+}

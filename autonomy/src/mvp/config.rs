@@ -127,8 +127,11 @@ impl MvpConfig {
         if goal[0] >= g || goal[1] >= g {
             return bad("goal", "is outside the map");
         }
-        if self.move_cost == 0 || self.nss_cost == 0 {
-            return bad("move_cost", "costs must be positive");
+        if self.move_cost == 0 {
+            return bad("move_cost", "must be positive");
+        }
+        if self.nss_cost == 0 {
+            return bad("nss_cost", "must be positive");
         }
         if !(self.alpha0.is_finite() && self.alpha0 > 0.0) {
             return bad("alpha0", "must be positive");
