@@ -46,6 +46,14 @@ pub struct DriveConfig {
     pub timeout_s: f64,
     /// Control period: the time waited between commands, seconds.
     pub period_s: f64,
+    /// The oldest pose the drive steers by, seconds on the rover's clock (now minus the pose's
+    /// stamp). Before every velocity command the pose's age is checked; an older pose stops the
+    /// drive at once (a zero twist) and no motion is commanded until a fresh pose comes.
+    pub pose_max_age_s: f64,
+    /// How long a stopped drive waits for a fresh pose before it gives up with
+    /// `HalError::Timeout` (lost localisation), seconds on the rover's clock; at least
+    /// `pose_max_age_s`.
+    pub pose_wait_s: f64,
 }
 
 impl Default for DriveConfig {
@@ -55,6 +63,8 @@ impl Default for DriveConfig {
             tolerance: Tolerance::default(),
             timeout_s: 30.0,
             period_s: 0.05,
+            pose_max_age_s: 0.2,
+            pose_wait_s: 1.0,
         }
     }
 }
@@ -68,6 +78,8 @@ impl DriveConfig {
             ("tolerance.heading_rad", self.tolerance.heading_rad),
             ("timeout_s", self.timeout_s),
             ("period_s", self.period_s),
+            ("pose_max_age_s", self.pose_max_age_s),
+            ("pose_wait_s", self.pose_wait_s),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -75,6 +87,12 @@ impl DriveConfig {
                     "{name} = {value} must be finite and positive"
                 )));
             }
+        }
+        if self.pose_max_age_s > self.pose_wait_s {
+            return Err(ControlError::InvalidConfig(format!(
+                "pose_max_age_s = {} must be at most pose_wait_s = {}",
+                self.pose_max_age_s, self.pose_wait_s
+            )));
         }
         Ok(())
     }
@@ -93,6 +111,72 @@ pub struct DriveReport {
     pub elapsed_s: f64,
     /// Number of velocity commands sent.
     pub commands: usize,
+    /// Times the drive stopped because its pose was older than `pose_max_age_s` (and resumed
+    /// when a fresh one came).
+    pub stale_stops: usize,
+}
+
+/// Reads the pose and returns it once it is fresh: no older than `pose_max_age_s` on the
+/// rover's clock. A stale pose stops the drive at once (once per stale spell, counted in
+/// `stale_stops`), then the pose is polled every `period_s` (the clock advancing meanwhile)
+/// for up to `pose_wait_s`; with no fresh pose by then the result is `HalError::Timeout` on
+/// the localisation. A stamp in the future (clock offset) counts as age zero; a non-finite
+/// age as stale. Errors of the localisation are returned as they came.
+fn fresh_pose<R>(
+    rover: &mut R,
+    config: &DriveConfig,
+    stale_stops: &mut usize,
+) -> Result<Pose2, ControlError>
+where
+    R: OmniDrive + Localization + Clock + ?Sized,
+{
+    let mut stale_since: Option<f64> = None;
+    loop {
+        let (pose, stamp_s) = rover.pose()?;
+        if !pose.is_finite() {
+            return Err(ControlError::Hal(HalError::InvalidData {
+                what: "localisation".to_string(),
+                detail: "non-finite pose".to_string(),
+            }));
+        }
+        let now_s = rover.now_s();
+        let age_s = (now_s - stamp_s).max(0.0);
+        if age_s.is_finite() && age_s <= config.pose_max_age_s {
+            if let Some(since) = stale_since {
+                tracing::info!(
+                    "localisation: a fresh pose after {:.2} s without one; driving on",
+                    now_s - since
+                );
+            }
+            return Ok(pose);
+        }
+        match stale_since {
+            None => {
+                // Never steer by a stale pose: zero velocity before anything else.
+                rover.stop()?;
+                *stale_stops += 1;
+                tracing::warn!(
+                    "localisation: pose is {age_s:.3} s old (pose_max_age_s = {} s); \
+                     drive stopped, waiting up to {} s for a fresh pose",
+                    config.pose_max_age_s,
+                    config.pose_wait_s
+                );
+                stale_since = Some(now_s);
+            }
+            Some(since) if now_s - since >= config.pose_wait_s => {
+                return Err(ControlError::Hal(HalError::Timeout {
+                    what: format!(
+                        "localisation (no pose younger than pose_max_age_s = {} s; \
+                         the last was {age_s:.3} s old)",
+                        config.pose_max_age_s
+                    ),
+                    after_s: now_s - since,
+                }));
+            }
+            Some(_) => {}
+        }
+        rover.wait(config.period_s)?;
+    }
 }
 
 /// Distance and absolute wrapped heading difference between two poses.
@@ -127,16 +211,12 @@ where
     let mut pid = PosePid::new(config.pid)?;
     let start_s = rover.now_s();
     let mut commands = 0usize;
+    let mut stale_stops = 0usize;
     let outcome = loop {
-        let pose = match rover.pose() {
-            Ok((pose, _stamp)) if pose.is_finite() => pose,
-            Ok(_) => {
-                break Err(ControlError::Hal(HalError::InvalidData {
-                    what: "localisation".to_string(),
-                    detail: "non-finite pose".to_string(),
-                }))
-            }
-            Err(e) => break Err(e.into()),
+        // The pose is checked for age right before the command it steers.
+        let pose = match fresh_pose(rover, config, &mut stale_stops) {
+            Ok(pose) => pose,
+            Err(e) => break Err(e),
         };
         let (position_error_m, heading_error_rad) = pose_error(pose, target);
         let elapsed_s = rover.now_s() - start_s;
@@ -147,6 +227,7 @@ where
                 heading_error_rad,
                 elapsed_s,
                 commands,
+                stale_stops,
             });
         }
         if elapsed_s >= config.timeout_s {
@@ -196,6 +277,18 @@ mod tests {
         stops: usize,
         fail_pose_after: Option<usize>,
         poses_read: usize,
+        /// Localisation pauses over `[start, end)` seconds: the last pose is repeated with its
+        /// old stamp (a localiser that stopped publishing).
+        pause: Option<(f64, f64)>,
+        /// The last pose and stamp returned.
+        last: (Pose2, f64),
+        /// The largest age of the pose (now minus the stamp last returned) at a non-zero
+        /// velocity command, seconds.
+        max_age_at_motion_s: f64,
+        /// The largest distance from the last fresh pose travelled during the pause, metres.
+        max_drift_m: f64,
+        /// (time, twist) of every command and stop.
+        log: Vec<(f64, Twist2)>,
     }
 
     impl Ideal {
@@ -207,18 +300,28 @@ mod tests {
                 stops: 0,
                 fail_pose_after: None,
                 poses_read: 0,
+                pause: None,
+                last: (pose, 0.0),
+                max_age_at_motion_s: 0.0,
+                max_drift_m: 0.0,
+                log: Vec::new(),
             }
         }
     }
 
     impl OmniDrive for Ideal {
         fn command(&mut self, twist: Twist2) -> Result<(), HalError> {
+            if twist != Twist2::default() {
+                self.max_age_at_motion_s = self.max_age_at_motion_s.max(self.t_s - self.last.1);
+            }
             self.twist = twist;
+            self.log.push((self.t_s, twist));
             Ok(())
         }
         fn stop(&mut self) -> Result<(), HalError> {
             self.twist = Twist2::default();
             self.stops += 1;
+            self.log.push((self.t_s, Twist2::default()));
             Ok(())
         }
     }
@@ -232,7 +335,17 @@ mod tests {
                     after_s: 1.0,
                 });
             }
-            Ok((self.pose, self.t_s))
+            if self
+                .pause
+                .is_some_and(|(start, end)| self.t_s >= start && self.t_s < end)
+            {
+                let (held, _) = self.last;
+                let drift = (self.pose.x_m - held.x_m).hypot(self.pose.y_m - held.y_m);
+                self.max_drift_m = self.max_drift_m.max(drift);
+                return Ok(self.last);
+            }
+            self.last = (self.pose, self.t_s);
+            Ok(self.last)
         }
     }
 
@@ -309,6 +422,95 @@ mod tests {
             "{err}"
         );
         assert_eq!(rover.stops, 1);
+    }
+
+    /// The velocity in effect at `t_s` (the last command or stop at or before it).
+    fn commanded_at(log: &[(f64, Twist2)], t_s: f64) -> Twist2 {
+        log.iter()
+            .take_while(|(t, _)| *t <= t_s + 1e-9)
+            .last()
+            .map(|(_, tw)| *tw)
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn a_localisation_pause_stops_the_drive_within_the_pose_age_and_the_drive_resumes() {
+        let mut rover = Ideal::at(Pose2::new(0.0, 0.0, 0.0));
+        // Two seconds without a pose, one second into a 1.5 m drive (at 0.25 m/s).
+        let (start, end) = (1.0, 3.0);
+        rover.pause = Some((start, end));
+        let config = DriveConfig {
+            pose_wait_s: 3.0,
+            ..DriveConfig::default()
+        };
+        let report = drive_to(&mut rover, Pose2::new(1.5, 0.0, 0.0), &config).unwrap();
+        assert!(report.position_error_m <= 0.02, "{report:?}");
+        assert_eq!(report.stale_stops, 1, "{report:?}");
+        // No motion was commanded on a pose older than pose_max_age_s ...
+        assert!(
+            rover.max_age_at_motion_s <= config.pose_max_age_s + 1e-9,
+            "motion commanded on a pose {:.3} s old",
+            rover.max_age_at_motion_s
+        );
+        // ... the drive was at rest 0.25 s into the pause and until it ended ...
+        for k in 0..35 {
+            let t = start + 0.25 + 0.05 * f64::from(k);
+            assert_eq!(
+                commanded_at(&rover.log, t),
+                Twist2::default(),
+                "at {t:.2} s"
+            );
+        }
+        // ... it was moving before, so the stop was the check's doing ...
+        assert!(commanded_at(&rover.log, start - 0.01).vx_mps > 0.1);
+        // ... and the rover moved less than 10 cm past the last fresh pose.
+        assert!(rover.max_drift_m < 0.10, "{:.3} m", rover.max_drift_m);
+        assert!(rover.max_drift_m > 0.0);
+        // It drove on after the pause.
+        assert!(report.elapsed_s > end, "{report:?}");
+    }
+
+    #[test]
+    fn a_pause_longer_than_pose_wait_s_is_lost_localisation_and_the_drive_is_stopped() {
+        let mut rover = Ideal::at(Pose2::new(0.0, 0.0, 0.0));
+        rover.pause = Some((1.0, 10.0));
+        let err = drive_to(
+            &mut rover,
+            Pose2::new(1.5, 0.0, 0.0),
+            &DriveConfig::default(),
+        )
+        .unwrap_err();
+        match &err {
+            ControlError::Hal(HalError::Timeout { what, after_s }) => {
+                assert!(what.contains("pose_max_age_s"), "{err}");
+                assert!((1.0..1.1).contains(after_s), "{err}");
+            }
+            other => panic!("expected lost localisation, got {other:?}"),
+        }
+        assert!(rover.max_age_at_motion_s <= 0.2 + 1e-9);
+        assert!(rover.max_drift_m < 0.10, "{:.3} m", rover.max_drift_m);
+        assert_eq!(rover.twist, Twist2::default());
+        // Stopped when the pose went stale and again at the end.
+        assert_eq!(rover.stops, 2);
+    }
+
+    #[test]
+    fn the_pose_age_settings_are_validated_by_name() {
+        for (age, wait, key) in [
+            (f64::NAN, 1.0, "pose_max_age_s"),
+            (0.0, 1.0, "pose_max_age_s"),
+            (0.2, f64::INFINITY, "pose_wait_s"),
+            (1.5, 1.0, "pose_max_age_s"),
+        ] {
+            let config = DriveConfig {
+                pose_max_age_s: age,
+                pose_wait_s: wait,
+                ..DriveConfig::default()
+            };
+            let err = config.validate().unwrap_err();
+            assert!(err.to_string().contains(key), "{age} {wait}: {err}");
+        }
+        assert!(DriveConfig::default().validate().is_ok());
     }
 
     #[test]
