@@ -174,3 +174,185 @@ fn a_target_behind_a_wall_times_out_with_the_remaining_error() {
     }
     assert_eq!(lab.collisions(), 1);
 }
+
+/// The simulated rover with its localisation paused over `[start, end)` seconds of simulated
+/// time: the last pose is repeated with its old stamp, as from a localiser that stopped
+/// publishing. It watches the true motion while the pose is stale.
+struct PausedLocalisation {
+    lab: MarsLab,
+    pause: (f64, f64),
+    last: Option<(Pose2, f64)>,
+    /// The true pose when the last fresh pose was read.
+    last_fresh_truth: Option<Pose2>,
+    /// The largest distance the rover truly travelled from there while the pose was stale.
+    max_drift_m: f64,
+    /// The twist last commanded.
+    commanded: hal::Twist2,
+    /// (time, commanded planar speed, true planar speed) after every wait during the pause.
+    speeds: Vec<(f64, f64, f64)>,
+    /// Non-zero commands issued on a pose older than 0.2 s.
+    stale_motion_commands: usize,
+}
+
+impl PausedLocalisation {
+    fn paused(&self) -> bool {
+        let t = self.lab.now_s();
+        t >= self.pause.0 && t < self.pause.1
+    }
+}
+
+impl hal::Localization for PausedLocalisation {
+    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+        if self.paused() {
+            if let Some(last) = self.last {
+                return Ok(last);
+            }
+        }
+        let fresh = self.lab.pose()?;
+        self.last = Some(fresh);
+        self.last_fresh_truth = Some(self.lab.true_pose());
+        Ok(fresh)
+    }
+}
+
+impl hal::OmniDrive for PausedLocalisation {
+    fn command(&mut self, twist: hal::Twist2) -> Result<(), HalError> {
+        let age = self.last.map_or(0.0, |(_, t)| self.lab.now_s() - t);
+        if twist != hal::Twist2::default() && age > 0.2 + 1e-9 {
+            self.stale_motion_commands += 1;
+        }
+        self.commanded = twist;
+        self.lab.command(twist)
+    }
+    fn stop(&mut self) -> Result<(), HalError> {
+        self.commanded = hal::Twist2::default();
+        self.lab.stop()
+    }
+}
+
+impl Clock for PausedLocalisation {
+    fn now_s(&self) -> f64 {
+        self.lab.now_s()
+    }
+    fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
+        self.lab.wait(dt_s)?;
+        if self.paused() {
+            let truth = self.lab.true_pose();
+            if let Some(from) = self.last_fresh_truth {
+                let d = (truth.x_m - from.x_m).hypot(truth.y_m - from.y_m);
+                self.max_drift_m = self.max_drift_m.max(d);
+            }
+            let v = self.lab.true_twist();
+            let c = self.commanded;
+            self.speeds.push((
+                self.lab.now_s(),
+                c.vx_mps.hypot(c.vy_mps),
+                v.vx_mps.hypot(v.vy_mps),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn a_two_second_localisation_pause_stops_the_simulated_rover_and_the_drive_resumes() {
+    let mut lab = MarsLab::new(SimConfig::default(), 26).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(26);
+    let start = lab.sample_free_pose(&mut rng, 1.0).unwrap();
+    lab.teleport(start).unwrap();
+    let t0 = lab.now_s();
+    // Half a second into a 0.6 m drive, localisation pauses for two seconds.
+    let pause = (t0 + 0.5, t0 + 2.5);
+    let mut rover = PausedLocalisation {
+        lab,
+        pause,
+        last: None,
+        last_fresh_truth: None,
+        max_drift_m: 0.0,
+        commanded: hal::Twist2::default(),
+        speeds: Vec::new(),
+        stale_motion_commands: 0,
+    };
+    let config = DriveConfig {
+        pose_wait_s: 3.0,
+        ..DriveConfig::default()
+    };
+    let target = target_of(start, (0.6, 0.0, 0.0));
+    let report = drive_to(&mut rover, target, &config).unwrap();
+    assert_eq!(report.stale_stops, 1, "{report:?}");
+    assert_eq!(rover.stale_motion_commands, 0);
+    // Moving when the pause began; zero velocity commanded from 0.25 s into it, and the rover
+    // at rest once it braked, until the pause ended.
+    assert!(
+        rover
+            .speeds
+            .first()
+            .is_some_and(|&(_, c, v)| c > 0.1 && v > 0.1),
+        "{:?}",
+        rover.speeds
+    );
+    for &(t, commanded, truth) in &rover.speeds {
+        if t >= pause.0 + 0.25 - 1e-9 {
+            assert_eq!(
+                commanded,
+                0.0,
+                "commanded at {:.2} s into the pause",
+                t - pause.0
+            );
+        }
+        if t >= pause.0 + 1.0 {
+            assert!(
+                truth < 1e-6,
+                "{truth} m/s at {:.2} s into the pause",
+                t - pause.0
+            );
+        }
+    }
+    eprintln!(
+        "pause: moved {:.3} m past the last fresh pose; {report:?}",
+        rover.max_drift_m
+    );
+    assert!(
+        rover.max_drift_m < 0.10,
+        "moved {:.3} m past the last fresh pose",
+        rover.max_drift_m
+    );
+    assert!(
+        report.elapsed_s > 2.5 && report.position_error_m <= 0.02,
+        "{report:?}"
+    );
+}
+
+#[test]
+fn a_localisation_pause_longer_than_pose_wait_s_ends_the_drive_as_lost_localisation() {
+    let mut lab = MarsLab::new(SimConfig::default(), 27).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(27);
+    let start = lab.sample_free_pose(&mut rng, 1.0).unwrap();
+    lab.teleport(start).unwrap();
+    let t0 = lab.now_s();
+    let mut rover = PausedLocalisation {
+        lab,
+        pause: (t0 + 0.5, t0 + 100.0),
+        last: None,
+        last_fresh_truth: None,
+        max_drift_m: 0.0,
+        commanded: hal::Twist2::default(),
+        speeds: Vec::new(),
+        stale_motion_commands: 0,
+    };
+    let err = drive_to(
+        &mut rover,
+        target_of(start, (0.6, 0.0, 0.0)),
+        &DriveConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&err, ControlError::Hal(HalError::Timeout { what, .. }) if what.contains("pose_max_age_s")),
+        "{err}"
+    );
+    assert_eq!(rover.stale_motion_commands, 0);
+    assert!(rover.max_drift_m < 0.10, "{:.3} m", rover.max_drift_m);
+    rover.lab.wait(0.5).unwrap();
+    let t = rover.lab.true_twist();
+    assert_eq!((t.vx_mps, t.vy_mps, t.wz_radps), (0.0, 0.0, 0.0));
+}
