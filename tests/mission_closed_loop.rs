@@ -8,7 +8,9 @@ use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
 use autonomy::mission::{run_mission, MissionConfig, MissionEnd, MissionLog, MissionSetup};
 use autonomy::occupancy::{KeepOut, SafetyMap};
 use autonomy::plan::{derive_seed, PlanRng};
-use hal::ArmCamera as _;
+use hal::{
+    ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
+};
 use rand::SeedableRng;
 use simrover::{MarsLab, SimConfig};
 
@@ -21,13 +23,8 @@ fn faulty() -> SimConfig {
     sim
 }
 
-/// Runs one mission; returns its log and the lab's collision count.
-fn mission(
-    sim: &SimConfig,
-    config: &MissionConfig,
-    policy: PolicyKind,
-    seed: u64,
-) -> (MissionLog, usize) {
+/// A lab for `seed` and a mission set up on it, the rover teleported to a safe lattice pose.
+fn prepare(sim: &SimConfig, config: &MissionConfig, seed: u64) -> (MarsLab, MissionSetup) {
     let mut lab = MarsLab::new(sim.clone(), seed).unwrap();
     let keep_out = lab
         .rocks()
@@ -63,6 +60,17 @@ fn mission(
         })
         .unwrap();
     lab.teleport(start).unwrap();
+    (lab, setup)
+}
+
+/// Runs one mission; returns its log and the lab's collision count.
+fn mission(
+    sim: &SimConfig,
+    config: &MissionConfig,
+    policy: PolicyKind,
+    seed: u64,
+) -> (MissionLog, usize) {
+    let (mut lab, setup) = prepare(sim, config, seed);
     let mut planner = MarsPolicy::new(policy, &setup.setting, seed);
     let log = run_mission(&mut lab, &setup, &mut planner);
     (log, lab.collisions())
@@ -137,4 +145,147 @@ fn a_stalled_drive_ends_the_mission_with_a_report_and_keeps_what_was_learned() {
         other => panic!("expected a hardware failure, got {other:?}"),
     }
     assert!(log.spent < config.budget);
+}
+
+/// The lab with its localisation paused over `[start, end)` seconds of simulated time (the last
+/// pose repeated with its old stamp), counting motion commanded on a pose older than 0.2 s and
+/// the true distance driven while the pose was stale.
+struct PausedLocalisation {
+    lab: MarsLab,
+    pause: (f64, f64),
+    last: Option<(Pose2, f64)>,
+    last_fresh_truth: Option<Pose2>,
+    stale_motion_commands: usize,
+    max_drift_m: f64,
+}
+
+impl PausedLocalisation {
+    fn paused(&self) -> bool {
+        let t = self.lab.now_s();
+        t >= self.pause.0 && t < self.pause.1
+    }
+}
+
+impl ArmCamera for PausedLocalisation {
+    fn capture(&mut self) -> Result<Frame, HalError> {
+        self.lab.capture()
+    }
+    fn model(&self) -> CameraModel {
+        self.lab.model()
+    }
+}
+
+impl UvLamp for PausedLocalisation {
+    fn set_uv(&mut self, on: bool) -> Result<(), HalError> {
+        self.lab.set_uv(on)
+    }
+}
+
+impl Localization for PausedLocalisation {
+    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+        if self.paused() {
+            if let Some(last) = self.last {
+                return Ok(last);
+            }
+        }
+        let fresh = self.lab.pose()?;
+        self.last = Some(fresh);
+        self.last_fresh_truth = Some(self.lab.true_pose());
+        Ok(fresh)
+    }
+}
+
+impl OmniDrive for PausedLocalisation {
+    fn command(&mut self, twist: Twist2) -> Result<(), HalError> {
+        let age = self.last.map_or(0.0, |(_, t)| self.lab.now_s() - t);
+        if twist != Twist2::default() && age > 0.2 + 1e-9 {
+            self.stale_motion_commands += 1;
+        }
+        self.lab.command(twist)
+    }
+    fn stop(&mut self) -> Result<(), HalError> {
+        self.lab.stop()
+    }
+}
+
+impl Clock for PausedLocalisation {
+    fn now_s(&self) -> f64 {
+        self.lab.now_s()
+    }
+    fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
+        self.lab.wait(dt_s)?;
+        if self.paused() {
+            if let Some(from) = self.last_fresh_truth {
+                let truth = self.lab.true_pose();
+                let d = (truth.x_m - from.x_m).hypot(truth.y_m - from.y_m);
+                self.max_drift_m = self.max_drift_m.max(d);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A mission whose localisation pauses for `length_s` from `after_s` seconds into it.
+fn paused_mission(
+    config: &MissionConfig,
+    seed: u64,
+    after_s: f64,
+    length_s: f64,
+) -> (MissionLog, PausedLocalisation) {
+    let (lab, setup) = prepare(&SimConfig::default(), config, seed);
+    let t0 = lab.now_s();
+    let mut rover = PausedLocalisation {
+        lab,
+        pause: (t0 + after_s, t0 + after_s + length_s),
+        last: None,
+        last_fresh_truth: None,
+        stale_motion_commands: 0,
+        max_drift_m: 0.0,
+    };
+    let mut planner = MarsPolicy::new(PolicyKind::Greedy, &setup.setting, seed);
+    let log = run_mission(&mut rover, &setup, &mut planner);
+    (log, rover)
+}
+
+#[test]
+fn a_two_second_localisation_pause_mid_mission_stops_the_drive_and_the_mission_goes_on() {
+    let mut config = MissionConfig::default();
+    config.drive.pose_wait_s = 3.0;
+    let (log, rover) = paused_mission(&config, 7, 6.0, 2.0);
+    eprintln!(
+        "2 s pause: {} stale motion commands, {:.3} m past the last fresh pose, {:?}",
+        rover.stale_motion_commands, rover.max_drift_m, log.end
+    );
+    assert_eq!(rover.stale_motion_commands, 0);
+    assert!(rover.max_drift_m < 0.10, "{:.3} m", rover.max_drift_m);
+    assert_eq!(rover.lab.collisions(), 0);
+    assert_eq!(log.end, MissionEnd::BudgetSpent, "{:?}", log.end);
+    // The pause fell in a drive (the rover was moving when it began).
+    assert!(
+        rover.max_drift_m > 0.0,
+        "the pause did not catch the rover driving"
+    );
+}
+
+#[test]
+fn a_localisation_outage_ends_the_mission_as_a_hardware_failure_with_its_summary() {
+    let config = MissionConfig::default();
+    let (log, rover) = paused_mission(&config, 7, 6.0, 1e6);
+    eprintln!(
+        "outage: {} stale motion commands, {:.3} m past the last fresh pose, {:?}, {} steps",
+        rover.stale_motion_commands,
+        rover.max_drift_m,
+        log.end,
+        log.steps.len()
+    );
+    assert_eq!(rover.stale_motion_commands, 0);
+    assert!(rover.max_drift_m < 0.10, "{:.3} m", rover.max_drift_m);
+    match &log.end {
+        MissionEnd::HalFailure(why) => assert!(why.contains("pose_max_age_s"), "{why}"),
+        other => panic!("expected a hardware failure, got {other:?}"),
+    }
+    assert!(log.spent < config.budget);
+    assert!(log.timings.rover_s > 6.0);
+    let t = rover.lab.true_twist();
+    assert_eq!(t.vx_mps.hypot(t.vy_mps), 0.0);
 }
