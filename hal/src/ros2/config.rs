@@ -14,6 +14,21 @@ pub enum PoseType {
     Odometry,
 }
 
+/// Which time a pose's age is measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseStamp {
+    /// When the message arrived (the host's clock): right for publishers whose stamps are not
+    /// wall-clock time (the simulator served over ROS 2 stamps simulated seconds).
+    Arrival,
+    /// The message's `header.stamp`, taken as wall-clock (UNIX epoch) time and compared with
+    /// the host's wall clock: the age includes the time the pose spent in the localiser and in
+    /// transit. The two clocks must agree (NTP, chrony); a stamp more than
+    /// `pose_stamp_tolerance_s` in the future, or a zero stamp, is not trusted: the arrival
+    /// time is used instead, with a warning, and counted.
+    Header,
+}
+
 /// How the UV lamp is switched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -59,6 +74,9 @@ pub struct Ros2Topics {
     pub pose: String,
     /// The pose topic's type.
     pub pose_type: PoseType,
+    /// The frame the poses must be in (`header.frame_id`, e.g. `map`); empty: not checked.
+    /// A pose in another frame is refused, logged and counted.
+    pub pose_frame_id: String,
     /// Drive commands (`geometry_msgs/msg/Twist`, body frame).
     pub cmd_vel: String,
     /// The UV lamp: a `std_msgs/msg/Bool` topic, or a `std_srvs/srv/SetBool` service when
@@ -74,6 +92,7 @@ impl Default for Ros2Topics {
             image: "/arm_camera/image_raw".to_string(),
             pose: "/localization/pose".to_string(),
             pose_type: PoseType::PoseStamped,
+            pose_frame_id: String::new(),
             cmd_vel: "/cmd_vel".to_string(),
             uv_lamp: "/uv_lamp".to_string(),
             belief_prefix: "/belief/".to_string(),
@@ -141,6 +160,12 @@ pub struct Ros2Config {
     pub image_timeout_s: f64,
     /// A pose older than this is lost localisation (`HalError::Timeout`), seconds.
     pub pose_timeout_s: f64,
+    /// Which time a pose's age is measured from (the drive stops on a pose older than the
+    /// mission's `drive.pose_max_age_s`).
+    pub pose_stamp: PoseStamp,
+    /// With `pose_stamp = "header"`, how far in the future a stamp may be (clock offset
+    /// between rover and host) and still count (as age zero), seconds.
+    pub pose_stamp_tolerance_s: f64,
     /// Images larger than this are refused, bytes.
     pub max_image_bytes: usize,
     /// With no drive command for this long while moving, the watchdog stops the drive, seconds.
@@ -170,6 +195,8 @@ impl Default for Ros2Config {
             history_depth: 4,
             image_timeout_s: 3.0,
             pose_timeout_s: 1.0,
+            pose_stamp: PoseStamp::Arrival,
+            pose_stamp_tolerance_s: 0.5,
             max_image_bytes: 16 << 20,
             watchdog_s: 0.5,
             lamp_settle_s: 0.25,
@@ -211,6 +238,12 @@ impl Ros2Config {
             return Err(format!(
                 "ros2.lamp_settle_s: {} is not a non-negative number",
                 self.lamp_settle_s
+            ));
+        }
+        if !(self.pose_stamp_tolerance_s.is_finite() && self.pose_stamp_tolerance_s >= 0.0) {
+            return Err(format!(
+                "ros2.pose_stamp_tolerance_s: {} is not a non-negative number",
+                self.pose_stamp_tolerance_s
             ));
         }
         if self.history_depth == 0 {

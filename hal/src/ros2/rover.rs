@@ -16,12 +16,40 @@ use crate::frame::{CameraModel, Frame};
 use crate::geometry::{Pose2, Twist2};
 use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
 
-use super::config::{LampInterface, PoseType, Ros2Config};
+use super::config::{LampInterface, PoseStamp, PoseType, Ros2Config};
 use super::link::{drain, types, Link};
 use super::msgs::{
     image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry, PoseStamped,
-    SetBoolRequest, SetBoolResponse, Twist,
+    SetBoolRequest, SetBoolResponse, Time, Twist,
 };
+
+/// The age of a pose stamped `stamp` (wall-clock seconds since the UNIX epoch) at wall time
+/// `now_s`: a stamp up to `tolerance_s` in the future is age zero; a zero stamp, one further in
+/// the future, or a non-finite age is an error saying why the stamp is not trusted.
+fn stamp_age_s(stamp: Time, now_s: f64, tolerance_s: f64) -> Result<f64, String> {
+    if stamp == Time::default() {
+        return Err("the pose is not stamped (header.stamp is zero)".to_string());
+    }
+    let age_s = now_s - stamp.seconds();
+    if !age_s.is_finite() {
+        return Err(format!("stamp {:.3} s cannot be compared", stamp.seconds()));
+    }
+    if age_s < -tolerance_s {
+        return Err(format!(
+            "stamp is {:.3} s in the future (more than pose_stamp_tolerance_s = {tolerance_s} s; \
+             are the clocks synchronised?)",
+            -age_s
+        ));
+    }
+    Ok(age_s.max(0.0))
+}
+
+/// The host's wall clock, seconds since the UNIX epoch (ROS time).
+fn wall_clock_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
 
 enum PoseSub {
     Stamped(Subscription<PoseStamped>),
@@ -59,8 +87,12 @@ pub struct Ros2Rover {
     drive: Arc<Mutex<DriveState>>,
     stop_watchdog: Arc<AtomicBool>,
     watchdog: Option<JoinHandle<()>>,
-    /// Messages refused since the start (malformed images or poses).
+    /// Messages refused since the start (malformed images or poses, poses in another frame).
     rejected: usize,
+    /// Poses refused because their `header.frame_id` was not `topics.pose_frame_id`.
+    frame_mismatches: usize,
+    /// Poses whose header stamp was not trusted (`pose_stamp = "header"`): aged from arrival.
+    stamp_fallbacks: usize,
 }
 
 impl Ros2Rover {
@@ -133,6 +165,8 @@ impl Ros2Rover {
             stop_watchdog,
             watchdog: Some(watchdog),
             rejected: 0,
+            frame_mismatches: 0,
+            stamp_fallbacks: 0,
         })
     }
 
@@ -163,9 +197,20 @@ impl Ros2Rover {
         }
     }
 
-    /// Messages refused so far (malformed images, non-finite poses).
+    /// Messages refused so far (malformed images, non-finite poses, poses in another frame).
     pub fn rejected(&self) -> usize {
         self.rejected
+    }
+
+    /// Poses refused so far because their frame was not `topics.pose_frame_id`.
+    pub fn frame_mismatches(&self) -> usize {
+        self.frame_mismatches
+    }
+
+    /// Poses so far whose header stamp was not trusted and were aged from their arrival
+    /// instead (`pose_stamp = "header"`).
+    pub fn stamp_fallbacks(&self) -> usize {
+        self.stamp_fallbacks
     }
 
     /// Publishes one belief map (`nav_msgs/msg/OccupancyGrid`) on `<belief_prefix><name>`.
@@ -205,17 +250,63 @@ impl Ros2Rover {
     fn refresh_pose(&mut self) {
         let what = self.config.topics.pose.clone();
         let poses: Vec<_> = match &self.pose_sub {
-            PoseSub::Stamped(s) => drain(s, &what).into_iter().map(|m| m.pose).collect(),
-            PoseSub::Odometry(s) => drain(s, &what).into_iter().map(|m| m.pose.pose).collect(),
+            PoseSub::Stamped(s) => drain(s, &what)
+                .into_iter()
+                .map(|m| (m.header, m.pose))
+                .collect(),
+            PoseSub::Odometry(s) => drain(s, &what)
+                .into_iter()
+                .map(|m| (m.header, m.pose.pose))
+                .collect(),
         };
-        for p in poses {
-            match pose_to_pose2(&p) {
-                Ok(pose) => self.latest_pose = Some((pose, Instant::now())),
+        let frame = &self.config.topics.pose_frame_id;
+        for (header, p) in poses {
+            if !frame.is_empty() && header.frame_id != *frame {
+                self.rejected += 1;
+                self.frame_mismatches += 1;
+                tracing::error!(
+                    "{what}: rejected: a pose in frame `{}`, not `{frame}` ({} so far)",
+                    header.frame_id,
+                    self.frame_mismatches
+                );
+                continue;
+            }
+            let pose = match pose_to_pose2(&p) {
+                Ok(pose) => pose,
                 Err(e) => {
                     self.rejected += 1;
                     tracing::error!("{what}: rejected: {e}");
+                    continue;
                 }
-            }
+            };
+            let arrived = Instant::now();
+            let at = match self.config.pose_stamp {
+                PoseStamp::Arrival => arrived,
+                PoseStamp::Header => {
+                    let aged = stamp_age_s(
+                        header.stamp,
+                        wall_clock_s(),
+                        self.config.pose_stamp_tolerance_s,
+                    )
+                    .and_then(|age_s| {
+                        arrived
+                            .checked_sub(Duration::from_secs_f64(age_s))
+                            .ok_or_else(|| format!("stamp {age_s:.3} s old is out of range"))
+                    });
+                    match aged {
+                        Ok(at) => at,
+                        Err(why) => {
+                            self.stamp_fallbacks += 1;
+                            tracing::warn!(
+                                "{what}: {why}: aged from its arrival instead ({} so far)",
+                                self.stamp_fallbacks
+                            );
+                            arrived
+                        }
+                    }
+                }
+            };
+            self.latest_pose = Some((pose, at));
         }
     }
 }
@@ -406,5 +497,24 @@ impl Drop for Ros2Rover {
         if let Some(w) = self.watchdog.take() {
             let _ = w.join();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_stamps_age_on_the_wall_clock_within_the_future_tolerance() {
+        let stamp = Time::from_seconds(1000.25);
+        let age = stamp_age_s(stamp, 1000.5, 0.5).unwrap_or(f64::NAN);
+        assert!((age - 0.25).abs() < 1e-6, "{age}");
+        // Slightly in the future (clock offset within the tolerance): age zero.
+        assert_eq!(stamp_age_s(stamp, 1000.0, 0.5), Ok(0.0));
+        // Further in the future, or unstamped: not trusted.
+        let err = stamp_age_s(stamp, 999.0, 0.5).unwrap_err();
+        assert!(err.contains("pose_stamp_tolerance_s"), "{err}");
+        let err = stamp_age_s(Time::default(), 1000.0, 0.5).unwrap_err();
+        assert!(err.contains("not stamped"), "{err}");
     }
 }
