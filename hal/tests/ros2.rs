@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 use hal::ros2::msgs::Image;
 use hal::ros2::{LampInterface, Ros2Config, Ros2Device, Ros2Rover};
 use hal::{
-    ArmCamera, Frame, HalError, Localization, OmniDrive, PixelEncoding, Pose2, Twist2, UvLamp,
+    ArmCamera, Clock, Frame, HalError, Localization, OmniDrive, PixelEncoding, Pose2, Twist2,
+    UvLamp,
 };
 
 /// A domain of its own per test, so that tests running at once do not hear each other.
@@ -189,4 +190,78 @@ fn the_lamp_service_answers_and_a_refusal_or_no_answer_is_an_error() {
     let started = Instant::now();
     assert!(matches!(alone.set_uv(true), Err(HalError::Timeout { .. })));
     assert!(started.elapsed() >= Duration::from_millis(300));
+}
+
+fn wall_clock_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64()
+}
+
+#[test]
+fn header_stamps_age_poses_and_poses_in_another_frame_are_refused() {
+    let cfg = Ros2Config {
+        pose_stamp: hal::ros2::PoseStamp::Header,
+        pose_timeout_s: 5.0,
+        // A domain no other test here uses.
+        domain_id: 40 + (std::process::id() % 30) as u16,
+        ..config(0)
+    };
+    let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
+    let mut rover = Ros2Rover::connect(cfg.clone()).unwrap();
+    // Discovery with unstamped poses: trusted from their arrival, with a warning.
+    connect(&mut device, &mut rover);
+    assert!(rover.stamp_fallbacks() > 0);
+
+    // A pose stamped 0.8 s ago on the wall clock is 0.8 s old, though it has just arrived.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let age = loop {
+        device
+            .publish_pose(Pose2::new(3.0, 0.0, 0.0), wall_clock_s() - 0.8)
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        let (pose, stamp) = rover.pose().unwrap();
+        if (pose.x_m - 3.0).abs() < 1e-12 {
+            break rover.now_s() - stamp;
+        }
+        assert!(Instant::now() < deadline, "the stamped pose did not arrive");
+    };
+    assert!((0.8..1.0).contains(&age), "{age}");
+
+    // A stamp 2 s in the future is beyond pose_stamp_tolerance_s: aged from its arrival.
+    let before = rover.stamp_fallbacks();
+    device
+        .publish_pose(Pose2::new(4.0, 0.0, 0.0), wall_clock_s() + 2.0)
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        std::thread::sleep(Duration::from_millis(20));
+        let (pose, stamp) = rover.pose().unwrap();
+        if (pose.x_m - 4.0).abs() < 1e-12 {
+            assert!(rover.now_s() - stamp < 0.5);
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the future-stamped pose did not arrive"
+        );
+    }
+    assert!(rover.stamp_fallbacks() > before);
+    drop(rover);
+
+    // Poses must be in `odom`; the device publishes `map`: refused and counted.
+    let mut cfg = cfg;
+    cfg.topics.pose_frame_id = "odom".into();
+    cfg.pose_timeout_s = 0.3;
+    let mut rover = Ros2Rover::connect(cfg).unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while rover.frame_mismatches() == 0 && Instant::now() < deadline {
+        device
+            .publish_pose(Pose2::new(1.0, 0.0, 0.0), wall_clock_s())
+            .unwrap();
+        let _ = rover.wait_until_ready(0.05);
+    }
+    assert!(rover.frame_mismatches() > 0);
+    assert!(matches!(rover.pose(), Err(HalError::Timeout { .. })));
 }

@@ -20,6 +20,8 @@ mod link;
 pub mod msgs;
 mod rover;
 
-pub use config::{LampInterface, PoseType, Ros2Camera, Ros2Config, Ros2Topics, ServiceMapping};
+pub use config::{
+    LampInterface, PoseStamp, PoseType, Ros2Camera, Ros2Config, Ros2Topics, ServiceMapping,
+};
 pub use device::{DeviceCommands, Ros2Device};
 pub use rover::Ros2Rover;
