@@ -129,6 +129,11 @@ impl MissionSetup {
         ground: Option<&Frame>,
     ) -> Result<Self, MissionError> {
         let bad = |key, reason: String| Err(MissionError::Config { key, reason });
+        // The drive's settings (pose_max_age_s, pose_wait_s, ...) fail here, before the rover
+        // moves, rather than at the first drive.
+        if let Err(e) = config.drive.validate() {
+            return bad("drive", e.to_string());
+        }
         if !(config.cell_size_m.is_finite() && config.cell_size_m > 0.0) {
             return bad("cell_size_m", "must be positive".into());
         }
