@@ -170,7 +170,8 @@ where
                          the last was {age_s:.3} s old)",
                         config.pose_max_age_s
                     ),
-                    after_s: now_s - since,
+                    // Whole milliseconds: the sum of control periods is not exact.
+                    after_s: ((now_s - since) * 1000.0).round() / 1000.0,
                 }));
             }
             Some(_) => {}
