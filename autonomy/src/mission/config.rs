@@ -263,10 +263,12 @@ impl MissionConfig {
 mod validation_tests {
     use super::*;
 
+    type Change = Box<dyn Fn(&mut MissionConfig)>;
+
     #[test]
     fn the_defaults_pass_and_each_bad_value_is_named() {
         MissionConfig::default().validate().unwrap();
-        let cases: Vec<(&str, Box<dyn Fn(&mut MissionConfig)>)> = vec![
+        let cases: Vec<(&str, Change)> = vec![
             ("uv_cost", Box::new(|c| c.uv_cost = 0)),
             ("camera_cost", Box::new(|c| c.camera_cost = 0)),
             ("cell_size_m", Box::new(|c| c.cell_size_m = 0.001)),
