@@ -228,3 +228,39 @@ fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_e
     assert_eq!(s["rejected_messages"], 0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn ros_domain_id_is_honoured_when_the_flag_and_the_file_are_silent() {
+    let exe = env!("CARGO_BIN_EXE_continuum");
+    let dir = temp_dir("domain-env");
+    let bridge = |env: &str, extra: &[&str]| {
+        let mut args = vec!["sim-bridge", "--duration", "0.3"];
+        args.extend_from_slice(extra);
+        Command::new(exe)
+            .args(&args)
+            .env("ROS_DOMAIN_ID", env)
+            .output()
+            .unwrap()
+    };
+    let out = bridge("229", &[]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("ROS domain 229"), "{stdout}");
+    // The flag wins over the environment; so does the file.
+    let out = bridge("229", &["--domain-id", "228"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("ROS domain 228"));
+    let file = dir.join("domain.toml");
+    std::fs::write(&file, "[ros2]\ndomain_id = 227\n").unwrap();
+    let out = bridge("229", &["--config", file.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("ROS domain 227"));
+    // A value no ROS 2 tool accepts is bad input, named.
+    let out = bridge("999", &[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("ROS_DOMAIN_ID"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -35,14 +35,43 @@ pub struct RoverFile {
     pub sim: SimConfig,
 }
 
+/// The domain id from `ROS_DOMAIN_ID`, as every ROS 2 tool reads it (unset or empty: none).
+fn env_domain_id() -> anyhow::Result<Option<u16>> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Ok(text) if text.trim().is_empty() => Ok(None),
+        Ok(text) => match text.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => Ok(Some(d)),
+            _ => Err(anyhow!(
+                "ROS_DOMAIN_ID=`{text}` is not a ROS domain id (an integer from 0 to 232)"
+            )),
+        },
+        Err(_) => Ok(None),
+    }
+}
+
+/// Reads a rover file. The domain id comes from `--domain-id` (applied by the caller), else
+/// from the file's `ros2.domain_id`, else from `ROS_DOMAIN_ID`, else 0.
 fn load(path: Option<&Path>) -> anyhow::Result<RoverFile> {
     let Some(path) = path else {
-        return Ok(RoverFile::default());
+        let mut file = RoverFile::default();
+        if let Some(d) = env_domain_id()? {
+            file.ros2.domain_id = d;
+        }
+        return Ok(file);
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    let file: RoverFile =
+    let mut file: RoverFile =
         toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    let explicit = toml::from_str::<toml::Table>(&text)
+        .ok()
+        .and_then(|t| t.get("ros2").and_then(|r| r.get("domain_id")).cloned())
+        .is_some();
+    if !explicit {
+        if let Some(d) = env_domain_id()? {
+            file.ros2.domain_id = d;
+        }
+    }
     file.ros2
         .validate()
         .map_err(|e| anyhow!("configuration {}: {e}", path.display()))?;
@@ -302,8 +331,9 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "sim-bridge: {:.1} s served, {} collisions",
+        "sim-bridge: {:.1} s served on ROS domain {}, {} collisions",
         started.elapsed().as_secs_f64(),
+        file.ros2.domain_id,
         lab.collisions()
     )
     .runtime()?;
