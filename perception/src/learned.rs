@@ -96,44 +96,34 @@ fn ranks(values: &[f32]) -> Vec<f32> {
     out
 }
 
-/// Boundary-weighted means of per-superpixel values over the neighbours (ring 1) and over the
-/// neighbours' neighbours (ring 2, the superpixel itself excluded).
+/// Boundary-weighted means of per-superpixel values over each superpixel's neighbours (its own
+/// value where it has none).
+fn smooth(desc: &Descriptors, values: &[[f32; 6]]) -> Vec<[f32; 6]> {
+    (0..values.len())
+        .map(|i| {
+            let mut total = 0.0f32;
+            let mut acc = [0.0f32; 6];
+            for &(j, len) in &desc.adjacency[i] {
+                let w = len as f32;
+                total += w;
+                for (a, v) in acc.iter_mut().zip(&values[j as usize]) {
+                    *a += w * v;
+                }
+            }
+            if total > 0.0 {
+                acc.map(|a| a / total)
+            } else {
+                values[i]
+            }
+        })
+        .collect()
+}
+
+/// The neighbourhood means of per-superpixel values: over the neighbours (ring 1), and those
+/// means smoothed once more (ring 2, reaching the neighbours' neighbours).
 fn neighbour_means(desc: &Descriptors, values: &[[f32; 6]]) -> (Vec<[f32; 6]>, Vec<[f32; 6]>) {
-    let k = values.len();
-    let mut ring1 = vec![[0.0f32; 6]; k];
-    for i in 0..k {
-        let mut total = 0.0f32;
-        let mut acc = [0.0f32; 6];
-        for &(j, len) in &desc.adjacency[i] {
-            let w = len as f32;
-            total += w;
-            for (a, v) in acc.iter_mut().zip(&values[j as usize]) {
-                *a += w * v;
-            }
-        }
-        ring1[i] = if total > 0.0 {
-            acc.map(|a| a / total)
-        } else {
-            values[i]
-        };
-    }
-    let mut ring2 = vec![[0.0f32; 6]; k];
-    for i in 0..k {
-        let mut total = 0.0f32;
-        let mut acc = [0.0f32; 6];
-        for &(j, len) in &desc.adjacency[i] {
-            let w = len as f32;
-            total += w;
-            for (a, v) in acc.iter_mut().zip(&ring1[j as usize]) {
-                *a += w * v;
-            }
-        }
-        ring2[i] = if total > 0.0 {
-            acc.map(|a| a / total)
-        } else {
-            ring1[i]
-        };
-    }
+    let ring1 = smooth(desc, values);
+    let ring2 = smooth(desc, &ring1);
     (ring1, ring2)
 }
 
