@@ -84,3 +84,59 @@ fn a_camera_that_never_delivers_ends_the_mission_with_exit_one_and_its_results_w
     assert_eq!(doc["collisions"], 0);
     assert!(out.join("report.png").exists() && out.join("mission.mcap").exists());
 }
+
+#[test]
+fn a_marslab_trial_replays_as_a_mission() {
+    let study = temp_dir("marslab-trials");
+    let (code, stdout, stderr) = continuum(&[
+        "experiment",
+        "marslab",
+        "--trials",
+        "2",
+        "--policies",
+        "greedy",
+        "--seed",
+        "3",
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("summary.md"), "{stdout}");
+    let csv = std::fs::read_to_string(study.join("trials.csv")).unwrap();
+    let gain_of_trial = |trial: &str| -> f64 {
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|f| f[0] == trial)
+            .map(|f| f[2].parse().unwrap())
+            .unwrap()
+    };
+    let (gain0, gain1) = (gain_of_trial("0"), gain_of_trial("1"));
+    assert!(
+        (gain0 - gain1).abs() > 1e-6,
+        "two trials, two starts: {csv}"
+    );
+    let out = temp_dir("marslab-trial-1");
+    let (code, stdout, stderr) = continuum(&[
+        "mission",
+        "--policy",
+        "greedy",
+        "--seed",
+        "3",
+        "--trial",
+        "1",
+        "--no-record",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("trial 1"), "{stdout}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(doc["trial"], 1);
+    let gain = doc["info_gain_nats"].as_f64().unwrap();
+    assert!(
+        (gain - gain1).abs() < 1e-5,
+        "mission {gain} against trial 1 {gain1}"
+    );
+}

@@ -78,6 +78,10 @@ pub struct MissionArgs {
     /// Do not record the run to `OUT/mission.mcap`.
     #[arg(long)]
     no_record: bool,
+    /// Replay trial N of `experiment marslab --seed SEED`: its start pose, noise and planner seed
+    /// (the lab is the seed's).
+    #[arg(long, value_name = "N")]
+    trial: Option<usize>,
 }
 
 #[derive(Debug, Args)]
@@ -365,6 +369,11 @@ fn fly(
     })
 }
 
+/// The seed of trial `trial` of `experiment marslab` on the lab of `seed`.
+fn marslab_trial_seed(seed: u64, trial: usize) -> u64 {
+    derive_seed(seed, &[30, trial as u64])
+}
+
 pub(super) fn end_text(end: &MissionEnd) -> String {
     match end {
         MissionEnd::BudgetSpent => "budget spent".to_string(),
@@ -449,7 +458,10 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         .runtime()?;
     let wall = Instant::now();
     let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
-    let outcome = fly(&file, policy, args.seed, args.seed, record.as_deref())?;
+    let trial_seed = args
+        .trial
+        .map_or(args.seed, |t| marslab_trial_seed(args.seed, t));
+    let outcome = fly(&file, policy, args.seed, trial_seed, record.as_deref())?;
     let wall_s = wall.elapsed().as_secs_f64();
     let log = &outcome.log;
     let cameras = log
@@ -462,6 +474,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let doc = serde_json::json!({
         "policy": policy.name(),
         "seed": args.seed,
+        "trial": args.trial,
         "budget": file.mission.budget,
         "spent": log.spent,
         "end": end_text(&log.end),
@@ -513,9 +526,12 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "mission: {} planner, seed {}, budget {}",
+        "mission: {} planner, seed {}{}, budget {}",
         policy.name(),
         args.seed,
+        args.trial
+            .map(|t| format!(" (experiment marslab trial {t})"))
+            .unwrap_or_default(),
         file.mission.budget
     )
     .runtime()?;
@@ -611,13 +627,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let results: Vec<(usize, PolicyKind, Result<Outcome, Failure>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(t, p)| {
-                let r = fly(
-                    &file,
-                    p,
-                    args.seed,
-                    derive_seed(args.seed, &[30, t as u64]),
-                    None,
-                );
+                let r = fly(&file, p, args.seed, marslab_trial_seed(args.seed, t), None);
                 bar.inc(1);
                 (t, p, r)
             })
