@@ -264,3 +264,61 @@ fn ros_domain_id_is_honoured_when_the_flag_and_the_file_are_silent() {
     assert!(stderr.contains("ROS_DOMAIN_ID"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The rover's camera differs from the simulated one of the rover file (`[sim.camera]`, the
+/// default): the bridge's camera looks 0.15 m further ahead and 0.05 m to the left, and the rover
+/// file says so in `[ros2.camera]`. Rocks must be registered where they are, which only the
+/// rover's own camera geometry gives: with `[sim.camera]` each would be 0.16 m off.
+#[test]
+fn rocks_are_registered_through_the_rovers_own_camera_not_the_simulated_one() {
+    let dir = temp_dir("camera");
+    let domain = (110 + std::process::id() % 50).to_string();
+    let bridge_file = dir.join("bridge.toml");
+    std::fs::write(
+        &bridge_file,
+        "[sim.camera]\ncentre_x_m = 0.65\ncentre_y_m = 0.05\n",
+    )
+    .unwrap();
+    let rover_file = dir.join("rover.toml");
+    std::fs::write(
+        &rover_file,
+        "[ros2.camera]\ncentre_x_m = 0.65\ncentre_y_m = 0.05\n",
+    )
+    .unwrap();
+    let out = dir.join("rover");
+    let (rover, bridge_out) = bridge_and_rover(
+        &domain,
+        &["--config", bridge_file.to_str().unwrap()],
+        &[
+            "--config",
+            rover_file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        rover.status.success(),
+        "rover: {}\nbridge: {}",
+        String::from_utf8_lossy(&rover.stderr),
+        String::from_utf8_lossy(&bridge_out.stderr)
+    );
+    let doc = json(&out.join("summary.json"));
+    let registered = doc["rock_positions_m"].as_array().unwrap();
+    assert!(registered.len() >= 3, "{doc}");
+    let lab = simrover::MarsLab::new(simrover::SimConfig::default(), 1).unwrap();
+    let mut worst: f64 = 0.0;
+    for p in registered {
+        let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+        let nearest = lab
+            .rocks()
+            .iter()
+            .map(|r| (r.centre_m.0 - x).hypot(r.centre_m.1 - y) - r.radius_m)
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(nearest);
+    }
+    assert!(
+        worst <= 0.03,
+        "a registered rock lies {worst:.3} m outside the nearest true rock: {doc}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

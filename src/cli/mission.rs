@@ -10,9 +10,10 @@ use autonomy::knowledge::mars_network;
 use autonomy::mars::MarsBelief;
 use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
 use autonomy::mission::{
-    run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, StepRecord,
+    run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, MissionSite,
+    StepRecord,
 };
-use autonomy::occupancy::{KeepOut, SafetyMap};
+use autonomy::occupancy::KeepOut;
 use autonomy::plan::{derive_seed, PlanRng};
 use autonomy::stats::{paired_comparison, summary};
 use clap::Args;
@@ -187,29 +188,7 @@ pub(super) fn prepare(
     let mut lab = MarsLab::new(file.sim.clone(), lab_seed)
         .with_context(|| format!("building the Mars Lab with seed {lab_seed}"))?;
     let net = mars_network()?;
-    let keep_out = lab
-        .rocks()
-        .iter()
-        .filter(|r| r.valuable)
-        .map(|r| KeepOut {
-            x_m: r.centre_m.0,
-            y_m: r.centre_m.1,
-            radius_m: r.radius_m,
-        })
-        .collect();
-    let safety = SafetyMap {
-        grid: lab.occupancy().clone(),
-        keep_out,
-        clearance_m: lab.rover_radius_m() + file.mission.localisation_margin_m,
-    };
-    let setup = MissionSetup::new(
-        file.mission.clone(),
-        &net,
-        safety,
-        lab.model(),
-        lab.arena_m(),
-        None,
-    )?;
+    let setup = MissionSetup::for_rover(file.mission.clone(), &net, lab_site(&lab), &lab, None)?;
     // A random safe lattice pose, so the trial starts where the planner's model holds.
     let mut rng = PlanRng::seed_from_u64(derive_seed(trial_seed, &[21]));
     let clearance = setup.safety.clearance_m;
@@ -237,6 +216,26 @@ pub(super) fn prepare(
         start,
         truth,
     })
+}
+
+/// What a mission in the lab knows before it starts: the lab's occupancy map, its valuable
+/// rocks as keep-out discs, its arena and the rover's size.
+pub(super) fn lab_site(lab: &MarsLab) -> MissionSite {
+    MissionSite {
+        occupancy: lab.occupancy().clone(),
+        keep_out: lab
+            .rocks()
+            .iter()
+            .filter(|r| r.valuable)
+            .map(|r| KeepOut {
+                x_m: r.centre_m.0,
+                y_m: r.centre_m.1,
+                radius_m: r.radius_m,
+            })
+            .collect(),
+        arena_m: lab.arena_m(),
+        rover_radius_m: lab.rover_radius_m(),
+    }
 }
 
 /// The mean belief in the true type over the cells whose type is known.
@@ -482,6 +481,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         "camera_actions": cameras,
         "uv_actions": uvs,
         "rocks_registered": log.rocks_known,
+        "rock_positions_m": log.rock_positions.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>(),
         "info_gain_nats": log.info_gain(),
         "recognition": outcome.recognition,
         "recognition_uniform": UNIFORM_RECOGNITION,

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context as _};
+use autonomy::knowledge::mars_network;
 use autonomy::mars::{MarsPolicy, Sensor};
-use autonomy::mission::MissionConfig;
+use autonomy::mission::{MissionConfig, MissionSetup};
 use autonomy::plan::derive_seed;
 use clap::Args;
 use hal::ros2::msgs::{Header, MapMetaData, OccupancyGrid, Pose, Time};
@@ -17,8 +18,8 @@ use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
 
 use super::mission::{
-    end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, step_json,
-    MissionFile, Prepared,
+    end_text, hardware_failure, lab_site, parse_policy, prepare, recognition, run_recorded,
+    step_json, MissionFile, Prepared,
 };
 use super::{Failure, InputError as _, RuntimeError as _};
 
@@ -145,16 +146,21 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         mission: file.mission.clone(),
         sim: file.sim.clone(),
     };
-    let Prepared {
-        lab, setup, truth, ..
-    } = prepare(&mission_file, args.seed, args.seed).input()?;
-    let arena = lab.arena_m();
+    // The lab's twin gives the site (map, valuable rocks, arena) and the ground truth; the
+    // camera geometry comes from the rover (`[ros2.camera]`), never from `[sim.camera]`.
+    let Prepared { lab, truth, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let site = lab_site(&lab);
+    let arena = site.arena_m;
     drop(lab);
     let mut rover = Ros2Rover::connect(file.ros2.clone()).runtime()?;
     rover
         .wait_until_ready(args.connect_timeout)
         .context("waiting for the rover's first pose and frame")
         .runtime()?;
+    let net = mars_network().input()?;
+    let setup = MissionSetup::for_rover(file.mission.clone(), &net, site, &rover, None)
+        .context("setting the mission up for the rover's camera (`[ros2.camera]`)")
+        .input()?;
     let wall = Instant::now();
     let mut planner = MarsPolicy::new(policy, &setup.setting, derive_seed(args.seed, &[22]));
     let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
@@ -212,6 +218,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         "camera_actions": cameras,
         "uv_actions": log.steps.len() - cameras,
         "rocks_registered": log.rocks_known,
+        "rock_positions_m": log.rock_positions.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>(),
         "info_gain_nats": log.info_gain(),
         "recognition": recognition(&log, &truth),
         "rejected_messages": rover.rejected(),

@@ -11,7 +11,7 @@
 
 use std::time::Instant;
 
-use hal::{CameraModel, Frame, HalError, Pose2, Rover};
+use hal::{ArmCamera, CameraModel, Frame, HalError, OccupancyGrid, Pose2, Rover};
 use perception::{rock_ground_positions, uv_level, RockSegmenter};
 
 use super::config::MissionConfig;
@@ -21,7 +21,7 @@ use crate::mars::{
     GridPose, MarsAction, MarsBelief, MarsConfig, MarsDomain, MarsModel, MarsObservation,
     MarsPolicy, MarsSetting, Motion, RockSighting, Sensor,
 };
-use crate::occupancy::SafetyMap;
+use crate::occupancy::{KeepOut, SafetyMap};
 
 /// Why a mission cannot be set up.
 #[derive(Debug, thiserror::Error)]
@@ -117,7 +117,47 @@ pub struct MissionSetup {
     pub segmenter: RockSegmenter,
 }
 
+/// Where a mission runs, as known before it starts: the occupancy map, the valuable rocks to keep
+/// away from, the arena and the rover's size. It says nothing about the rover's sensors: those
+/// come from the rover itself ([`MissionSetup::for_rover`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionSite {
+    /// The occupancy map of the arena.
+    pub occupancy: OccupancyGrid,
+    /// Valuable rocks, kept out of the rover's footprint.
+    pub keep_out: Vec<KeepOut>,
+    /// Arena size (x, y), metres, with its origin at `(0, 0)`.
+    pub arena_m: (f64, f64),
+    /// The rover's circumscribed radius, metres.
+    pub rover_radius_m: f64,
+}
+
 impl MissionSetup {
+    /// Builds the mission for `rover` at `site`: the safety map dilated by the rover's radius and
+    /// the localisation margin, and the lattice, footprints and registration from the camera
+    /// geometry the rover reports ([`ArmCamera::model`]), so that rocks are registered where
+    /// this rover's camera saw them whatever any simulated camera looks like.
+    pub fn for_rover<C: ArmCamera + ?Sized>(
+        config: MissionConfig,
+        network: &BayesNet,
+        site: MissionSite,
+        rover: &C,
+        ground: Option<&Frame>,
+    ) -> Result<Self, MissionError> {
+        if !(site.rover_radius_m.is_finite() && site.rover_radius_m >= 0.0) {
+            return Err(MissionError::Config {
+                key: "rover radius",
+                reason: format!("{} m is not a size", site.rover_radius_m),
+            });
+        }
+        let safety = SafetyMap {
+            grid: site.occupancy,
+            keep_out: site.keep_out,
+            clearance_m: site.rover_radius_m + config.localisation_margin_m,
+        };
+        Self::new(config, network, safety, rover.model(), site.arena_m, ground)
+    }
+
     /// Builds the lattice over an arena of `arena_m` (x, y) metres with its origin at `(0, 0)`,
     /// compiles the network, and removes unsafe motions.
     pub fn new(

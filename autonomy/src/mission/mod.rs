@@ -9,6 +9,6 @@ mod registry;
 pub use config::{CameraModelConfig, MissionConfig};
 pub use executive::{
     perceive_frame, run_mission, run_mission_observed, MissionEnd, MissionError, MissionLog,
-    MissionSetup, MissionTimings, Perceived, StepRecord,
+    MissionSetup, MissionSite, MissionTimings, Perceived, StepRecord,
 };
 pub use registry::{MapPlacement, RockRegistry};
