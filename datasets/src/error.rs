@@ -22,6 +22,16 @@ pub enum DatasetError {
         /// What the MCAP reader reports.
         detail: String,
     },
+    /// The file's data section is no longer what was written, although no damaged record
+    /// explains it: the data-end CRC fails, a chunk repeats an earlier one, or the chunks
+    /// disagree with the summary's chunk index (chunks were repeated, removed or moved).
+    #[error("{path}: {detail}")]
+    Inconsistent {
+        /// The file.
+        path: String,
+        /// What does not agree, with byte offsets.
+        detail: String,
+    },
     /// A message whose schema we cannot decode.
     #[error("message {sequence} on {topic} at log time {log_time_s:.6} s: unknown schema `{schema}` (encoding `{encoding}`)")]
     UnknownSchema {

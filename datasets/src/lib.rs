@@ -1,8 +1,9 @@
 //! Mission records: recording every run to MCAP files with the ROS 2 profile (`ros2msg` schemas,
 //! CDR messages) through a decorator over any `hal` rover, reading and summarising such logs
-//! (ours or rosbag2's), replaying them as a `hal` rover, exporting their frames and poses, and
-//! evaluating recorded image datasets offline through the executive's perception and belief
-//! update; and field data sets of (ground image, spectrometer count) pairs for the MVP study.
+//! (ours or rosbag2's) whatever their bytes, replaying them as a `hal` rover, exporting their
+//! frames and poses, and evaluating recorded image datasets offline through the executive's
+//! perception and belief update; and field data sets of (ground image, spectrometer count) pairs
+//! for the MVP study.
 
 mod cdr;
 mod error;
@@ -12,7 +13,10 @@ mod field;
 pub mod msgs;
 mod reader;
 mod recorder;
+mod records;
 mod replay;
+mod scan;
+mod summary;
 mod topics;
 
 pub use cdr::{CdrReader, CdrWriter, CDR_LE_HEADER};

@@ -1,5 +1,6 @@
-//! Reading a log: every message up to the first damage, with the damage reported as an error
-//! that says how far the file was readable; decoding of each message with errors that name it.
+//! Reading a log: every readable message, with the damage reported as an error that says how
+//! far the file was readable (the bounded walk over the file is in `scan`); decoding of each
+//! message with errors that name it.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -9,6 +10,7 @@ use hal::{Frame, PixelEncoding, Pose2};
 
 use crate::error::DatasetError;
 use crate::msgs::{quaternion_to_yaw, ImageMsg, PoseStampedMsg, RosMsg};
+use crate::scan::{scan, After};
 
 /// One raw message of a log with its channel.
 #[derive(Debug, Clone)]
@@ -153,160 +155,78 @@ pub fn read_log(path: &Path) -> Result<LogContents, DatasetError> {
     read_log_bytes(&path.display().to_string(), &bytes)
 }
 
-/// Reads every message of an MCAP file held in memory. A file that is not MCAP at all (or has no
-/// readable message) is an error; a damaged file returns the messages it could read (those
-/// before a cut, or every intact chunk when its summary survived) and the first damage in
+/// Reads every message of an MCAP file held in memory, whatever the bytes: never a panic, and
+/// nothing allocated beyond the file's own size.
+///
+/// A file that is not MCAP, that has no readable message, or whose data section is no longer
+/// what was written ([`DatasetError::Inconsistent`]: the data-end CRC fails although every chunk
+/// is intact, a chunk repeats an earlier one, the chunks disagree with the summary's chunk
+/// index) is an error. A file cut short, or damaged in places that can be located (a record
+/// running past the end, a chunk failing its CRC), returns what it could read (up to the cut,
+/// or every intact chunk when the summary's chunk index survived) and the first damage in
 /// [`LogContents::damage`].
 pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetError> {
-    let corrupt = |n: usize, e: mcap::McapError| DatasetError::Corrupt {
+    let scan = scan(bytes).map_err(|detail| DatasetError::Corrupt {
         path: path.to_string(),
-        messages_read: n,
-        detail: e.to_string(),
-    };
-    let stream =
-        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())
-            .map_err(|e| corrupt(0, e))?;
-    let mut messages = Vec::new();
-    let mut metas: BTreeMap<u16, Arc<BTreeMap<String, String>>> = BTreeMap::new();
-    let mut damage = None;
-    for item in stream {
-        match item {
-            Ok(m) => messages.push(log_message(&mut metas, m)),
-            Err(e) => {
-                damage = Some(corrupt(messages.len(), e));
-                break;
-            }
-        }
-    }
-    // Damage before the end of a file whose summary survived (a corrupt chunk, not a cut): read
-    // chunk by chunk through the summary's index, skipping only the damaged chunks.
-    let recovered = damage.as_ref().and_then(|_| read_by_chunks(path, bytes));
-    let mut contents = recovered.unwrap_or(LogContents {
-        path: path.to_string(),
-        messages,
-        damage: None,
-    });
-    if contents.damage.is_none() {
-        contents.damage = damage; // the stream's damage, outside any chunk the index reads
-    }
-    match contents.damage {
-        Some(d) if contents.messages.is_empty() => Err(d),
-        _ => Ok(contents),
-    }
-}
-
-fn log_message(
-    metas: &mut BTreeMap<u16, Arc<BTreeMap<String, String>>>,
-    m: mcap::Message<'_>,
-) -> LogMessage {
-    let meta = metas
-        .entry(m.channel.id)
-        .or_insert_with(|| Arc::new(m.channel.metadata.clone()))
-        .clone();
-    LogMessage {
-        topic: m.channel.topic.clone(),
-        schema: m
-            .channel
-            .schema
-            .as_ref()
-            .map(|s| s.name.clone())
-            .unwrap_or_default(),
-        encoding: m.channel.message_encoding.clone(),
-        sequence: m.sequence,
-        log_time_ns: m.log_time,
-        data: m.data.into_owned(),
-        channel_metadata: meta,
-    }
-}
-
-/// The messages of every intact chunk, in file order, when the file has a readable summary
-/// with a chunk index; the first damaged chunk is reported as the damage. `None` when there is
-/// no usable summary.
-fn read_by_chunks(path: &str, bytes: &[u8]) -> Option<LogContents> {
-    let summary = mcap::Summary::read(bytes).ok()??;
-    if summary.chunk_indexes.is_empty() {
-        return None;
-    }
-    let mut chunks = summary.chunk_indexes.clone();
-    chunks.sort_by_key(|c| c.chunk_start_offset);
-    let mut metas = BTreeMap::new();
-    let mut messages = Vec::new();
-    let (mut bad, mut first_error) = (0usize, None);
-    for index in &chunks {
-        let before = messages.len();
-        // The index itself may be damaged: a chunk must lie inside the file.
-        let inside = index
-            .chunk_start_offset
-            .checked_add(index.chunk_length)
-            .is_some_and(|end| index.chunk_length >= 9 && end <= bytes.len() as u64);
-        if !inside {
-            bad += 1;
-            first_error.get_or_insert((
-                before,
-                format!(
-                    "a chunk index points outside the file (offset {}, length {})",
-                    index.chunk_start_offset, index.chunk_length
-                ),
-            ));
-            continue;
-        }
-        if let Some(detail) = chunk_crc_mismatch(bytes, index) {
-            bad += 1;
-            first_error.get_or_insert((before, detail));
-            continue;
-        }
-        let result = summary.stream_chunk(bytes, index).and_then(|iter| {
-            let mut chunk = Vec::new();
-            for m in iter {
-                chunk.push(log_message(&mut metas, m?));
-            }
-            Ok(chunk)
+        messages_read: 0,
+        detail,
+    })?;
+    if !scan.inconsistencies.is_empty() {
+        return Err(DatasetError::Inconsistent {
+            path: path.to_string(),
+            detail: scan.inconsistencies.join("; "),
         });
-        match result {
-            Ok(chunk) => messages.extend(chunk),
-            Err(e) => {
-                bad += 1;
-                first_error.get_or_insert((before, e.to_string()));
-            }
-        }
     }
-    let damage = first_error.map(|(n, detail)| DatasetError::Corrupt {
-        path: path.to_string(),
-        messages_read: n,
-        detail: format!(
-            "{detail}; {bad} of {} chunks damaged and skipped, the rest read",
-            chunks.len()
-        ),
+    let mut metas: BTreeMap<u16, Arc<BTreeMap<String, String>>> = BTreeMap::new();
+    let mut messages = Vec::with_capacity(scan.messages.len());
+    for m in &scan.messages {
+        // The scan accepts a message only on a channel it knows.
+        let Some(channel) = scan.channels.get(&m.header.channel_id) else {
+            continue;
+        };
+        let meta = metas
+            .entry(channel.id)
+            .or_insert_with(|| Arc::new(channel.metadata.clone()))
+            .clone();
+        let schema = scan
+            .schemas
+            .get(&channel.schema_id)
+            .map(|(h, _)| h.name.clone())
+            .unwrap_or_default();
+        messages.push(LogMessage {
+            topic: channel.topic.clone(),
+            schema,
+            encoding: channel.message_encoding.clone(),
+            sequence: m.header.sequence,
+            log_time_ns: m.header.log_time,
+            data: m.data.to_vec(),
+            channel_metadata: meta,
+        });
+    }
+    let damage = scan.damage.first().map(|first| {
+        let more = scan.damage.len() - 1;
+        let resumed = match first.after {
+            After::ReadOn(at) => format!("; read on from byte {at}"),
+            After::Stopped | After::PastData => String::new(),
+        };
+        let others = match more {
+            0 => String::new(),
+            n => format!("; {n} more damaged places skipped"),
+        };
+        DatasetError::Corrupt {
+            path: path.to_string(),
+            messages_read: first.messages_before,
+            detail: format!("{}{resumed}{others}", first.detail),
+        }
     });
-    Some(LogContents {
-        path: path.to_string(),
-        messages,
-        damage,
-    })
-}
-
-/// A description of the damage when an uncompressed chunk's CRC does not match its records,
-/// checked before its records are parsed (a compressed chunk's damage shows when it is
-/// decompressed). `index` lies inside `bytes`.
-fn chunk_crc_mismatch(bytes: &[u8], index: &mcap::records::ChunkIndex) -> Option<String> {
-    let start = usize::try_from(index.chunk_start_offset)
-        .ok()?
-        .checked_add(9)?; // opcode, length
-    let end = usize::try_from(index.chunk_start_offset.checked_add(index.chunk_length)?).ok()?;
-    let record = mcap::parse_record(mcap::records::op::CHUNK, bytes.get(start..end)?).ok()?;
-    let mcap::records::Record::Chunk { header, data } = record else {
-        return None;
-    };
-    let crc = crc32fast::hash(&data);
-    (header.compression.is_empty()
-        && header.uncompressed_crc != 0
-        && crc != header.uncompressed_crc)
-        .then(|| {
-            format!(
-                "the chunk at byte {} fails its CRC (saved {:08x}, computed {crc:08x})",
-                index.chunk_start_offset, header.uncompressed_crc
-            )
-        })
+    match damage {
+        Some(d) if messages.is_empty() => Err(d),
+        damage => Ok(LogContents {
+            path: path.to_string(),
+            messages,
+            damage,
+        }),
+    }
 }
 
 /// One topic of a log.

@@ -7,56 +7,13 @@ use datasets::msgs::{
     Header, ImageMsg, OccupancyGridMsg, PoseStampedMsg, RosMsg, TwistMsg, IMAGE, OCCUPANCY_GRID,
     POSE_STAMPED,
 };
+mod support;
+
 use datasets::{read_log, read_log_bytes, LogInfo, Recorder, RecorderOptions, Replay, Topics};
-use hal::{ArmCamera, Clock, Localization, OmniDrive, Pose2, Twist2, UvLamp};
+use hal::{ArmCamera, Localization};
 use proptest::prelude::*;
 use simrover::{MarsLab, SimConfig};
-
-fn temp_file(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("continuum-datasets-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-/// A short session: a camera frame, a UV frame, some driving. Returns the frames and poses
-/// the rover returned, in order.
-fn record_session(
-    path: &std::path::Path,
-    options: RecorderOptions,
-    drives: usize,
-) -> (Vec<hal::Frame>, Vec<Pose2>) {
-    let lab = MarsLab::new(SimConfig::default(), 3).unwrap();
-    let mut rover = Recorder::create(path, lab, options).unwrap();
-    let mut frames = Vec::new();
-    let mut poses = Vec::new();
-    poses.push(rover.pose().unwrap().0);
-    frames.push(rover.capture().unwrap());
-    rover.set_uv(true).unwrap();
-    frames.push(rover.capture().unwrap());
-    rover.set_uv(false).unwrap();
-    for k in 0..drives {
-        let wz_radps = if k % 2 == 0 { 0.1 } else { -0.1 };
-        rover
-            .command(Twist2 {
-                vx_mps: 0.05,
-                vy_mps: 0.0,
-                wz_radps,
-            })
-            .unwrap();
-        rover.wait(0.5).unwrap();
-        poses.push(rover.pose().unwrap().0);
-        frames.push(rover.capture().unwrap());
-    }
-    rover.stop().unwrap();
-    let now = rover.now_s();
-    rover
-        .log_belief(now, "location_type_0", 2, 2, 0.4, &[0, 50, 100, -1])
-        .unwrap();
-    let (_, stats) = rover.finish();
-    let stats = stats.unwrap();
-    assert!(stats.messages as usize >= frames.len() + poses.len());
-    (frames, poses)
-}
+use support::{record_session, temp_file};
 
 #[test]
 fn what_is_recorded_reads_back_exactly() {
