@@ -164,3 +164,132 @@ fn a_mission_without_recording_writes_no_log() {
     assert!(json(&dir.join("summary.json"))["recording"].is_null());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A short recording of the simulated rover (frames, poses, drive), a chunk every half second
+/// of rover time, made through the recorder directly: quicker than a mission.
+fn short_recording(path: &Path) {
+    use hal::{ArmCamera, Clock, Localization, OmniDrive, Twist2};
+    let lab = simrover::MarsLab::new(simrover::SimConfig::default(), 5).unwrap();
+    let options = datasets::RecorderOptions {
+        flush_interval_s: 0.5,
+        arena_m: Some(lab.arena_m()),
+        ..datasets::RecorderOptions::default()
+    };
+    let mut rover = datasets::Recorder::create(path, lab, options).unwrap();
+    for _ in 0..6 {
+        rover.pose().unwrap();
+        rover.capture().unwrap();
+        rover
+            .command(Twist2 {
+                vx_mps: 0.05,
+                vy_mps: 0.0,
+                wz_radps: 0.0,
+            })
+            .unwrap();
+        rover.wait(0.5).unwrap();
+    }
+    rover.finish().1.unwrap();
+}
+
+/// The top-level records of a whole MCAP file: (offset, opcode, whole length).
+fn records(bytes: &[u8]) -> Vec<(usize, u8, usize)> {
+    let mut out = Vec::new();
+    let mut pos = 8;
+    while pos < bytes.len() - 8 {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        out.push((pos, bytes[pos], 9 + len));
+        pos += 9 + len;
+    }
+    out
+}
+
+#[test]
+fn a_killed_recording_is_recovered_into_a_whole_file() {
+    let dir = temp_dir("recover");
+    let whole = dir.join("run.mcap");
+    short_recording(&whole);
+    let bytes = std::fs::read(&whole).unwrap();
+    let killed = dir.join("killed.mcap");
+    std::fs::write(&killed, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let out = dir.join("recovered.mcap");
+    let (code, stdout, stderr) = continuum(&["dataset", "recover", s(&killed), s(&out)]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(stdout.contains("stopped at byte"), "{stdout}");
+    let kept: u64 = stdout
+        .split("kept ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    // The recovered file reads without a warning and holds what recovery said it kept.
+    let (code, info, stderr) = continuum(&["dataset", "info", s(&out), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let info: serde_json::Value = serde_json::from_str(&info).unwrap();
+    assert_eq!(info["messages"].as_u64().unwrap(), kept);
+    assert!(info["damaged"].is_null());
+    let (_, whole_info, _) = continuum(&["dataset", "info", s(&whole), "--json"]);
+    let whole_info: serde_json::Value = serde_json::from_str(&whole_info).unwrap();
+    assert!(kept > 0 && kept < whole_info["messages"].as_u64().unwrap());
+    // Never over its input.
+    let (code, _, stderr) = continuum(&["dataset", "recover", s(&killed), s(&killed)]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("never overwrites"), "{stderr}");
+    assert_eq!(
+        std::fs::read(&killed).unwrap(),
+        &bytes[..bytes.len() * 6 / 10]
+    );
+    let junk = dir.join("junk.mcap");
+    std::fs::write(&junk, b"not a recording").unwrap();
+    let (code, _, stderr) = continuum(&["dataset", "recover", s(&junk), s(&dir.join("j.mcap"))]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("junk.mcap"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn damaged_logs_give_errors_or_warnings_and_never_panic() {
+    let dir = temp_dir("damaged");
+    let whole = dir.join("run.mcap");
+    short_recording(&whole);
+    let bytes = std::fs::read(&whole).unwrap();
+    let all = records(&bytes);
+    // A message index claiming 2^64 - 1 bytes: it used to panic inside the mcap crate.
+    let (at, _, _) = *all.iter().find(|r| r.1 == 0x07).unwrap();
+    let mut huge = bytes.clone();
+    huge[at + 1..at + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+    let huge_path = dir.join("huge-index.mcap");
+    std::fs::write(&huge_path, &huge).unwrap();
+    let out = dir.join("eval");
+    for args in [
+        vec!["dataset", "info", s(&huge_path)],
+        vec!["dataset", "eval", s(&huge_path), "--out", s(&out)],
+    ] {
+        let (code, _, stderr) = continuum(&args);
+        assert_eq!(code, 0, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("warning") && stderr.contains(&format!("byte {at}")),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+    // A chunk written twice: an error naming the file and the bytes, exit code 2.
+    let (c, _, len) = *all.iter().filter(|r| r.1 == 0x06).nth(2).unwrap();
+    let mut dup = bytes[..c + len].to_vec();
+    dup.extend_from_slice(&bytes[c..]);
+    let dup_path = dir.join("dup.mcap");
+    std::fs::write(&dup_path, &dup).unwrap();
+    for args in [
+        vec!["dataset", "info", s(&dup_path)],
+        vec!["dataset", "export", s(&dup_path), "--out", s(&out)],
+        vec!["dataset", "eval", s(&dup_path), "--out", s(&out)],
+    ] {
+        let (code, _, stderr) = continuum(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains("dup.mcap") && stderr.contains(&format!("byte {}", c + len)));
+        assert!(stderr.contains("dataset recover"), "{stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

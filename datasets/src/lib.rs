@@ -1,9 +1,9 @@
 //! Mission records: recording every run to MCAP files with the ROS 2 profile (`ros2msg` schemas,
 //! CDR messages) through a decorator over any `hal` rover, reading and summarising such logs
-//! (ours or rosbag2's) whatever their bytes, replaying them as a `hal` rover, exporting their
-//! frames and poses, and evaluating recorded image datasets offline through the executive's
-//! perception and belief update; and field data sets of (ground image, spectrometer count) pairs
-//! for the MVP study.
+//! (ours or rosbag2's) whatever their bytes, recovering killed or damaged ones as whole files,
+//! replaying them as a `hal` rover, exporting their frames and poses, and evaluating recorded
+//! image datasets offline through the executive's perception and belief update; and field data
+//! sets of (ground image, spectrometer count) pairs for the MVP study.
 
 mod cdr;
 mod error;
@@ -14,6 +14,7 @@ pub mod msgs;
 mod reader;
 mod recorder;
 mod records;
+mod recover;
 mod replay;
 mod scan;
 mod summary;
@@ -31,5 +32,6 @@ pub use reader::{
     image_to_frame, planar, read_log, read_log_bytes, LogContents, LogInfo, LogMessage, TopicInfo,
 };
 pub use recorder::{Recorder, RecorderOptions, RecordingStats, WRITTEN_TYPES};
+pub use recover::{recover, recover_bytes, RecoveryReport};
 pub use replay::{RecordedFrame, Replay};
 pub use topics::Topics;

@@ -1,5 +1,6 @@
-//! `continuum dataset info|export|eval FILE.mcap`: what a recorded run holds, its frames and
-//! poses as files, and the belief map rebuilt from its frames offline.
+//! `continuum dataset info|export|eval|recover`: what a recorded run holds, its frames and poses
+//! as files, the belief map rebuilt from its frames offline, and a killed or damaged recording
+//! rewritten as a whole file.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -11,7 +12,7 @@ use autonomy::mission::MissionSetup;
 use autonomy::occupancy::SafetyMap;
 use clap::{Args, Subcommand};
 use datasets::msgs::RosMsg;
-use datasets::{evaluate, export, read_log, LogContents, LogInfo, Replay, Topics};
+use datasets::{evaluate, export, read_log, DatasetError, LogContents, LogInfo, Replay, Topics};
 use hal::{CameraModel, OccupancyGrid};
 use simrover::LocationType;
 
@@ -29,6 +30,9 @@ pub enum DatasetCommand {
     /// Rebuild the belief map from the recorded frames (perception and belief update, no
     /// planning); metrics against the recorded ground truth when present; report.png.
     Eval(EvalArgs),
+    /// Rewrite a killed (no summary) or damaged recording as a whole MCAP file with a summary
+    /// and footer: every message that can be read intact, in whole chunks.
+    Recover(RecoverArgs),
 }
 
 /// Topic names, for logs recorded on the physical rover with other names.
@@ -98,23 +102,42 @@ pub struct EvalArgs {
     topics: TopicArgs,
 }
 
+#[derive(Debug, Args)]
+pub struct RecoverArgs {
+    /// The recording to recover (read only).
+    input: PathBuf,
+    /// The whole file to write (not the input).
+    output: PathBuf,
+}
+
 /// Runs a dataset command.
 pub fn run(cmd: DatasetCommand) -> Result<(), Failure> {
     match cmd {
         DatasetCommand::Info(args) => info(&args),
         DatasetCommand::Export(args) => export_cmd(&args),
         DatasetCommand::Eval(args) => eval(&args),
+        DatasetCommand::Recover(args) => recover(&args),
     }
 }
 
 /// Reads a log; damage after some messages is a warning, not an error.
 fn open(path: &Path) -> Result<LogContents, Failure> {
-    let contents = read_log(path).input()?;
+    let contents = match read_log(path) {
+        Ok(contents) => contents,
+        Err(e @ DatasetError::Inconsistent { .. }) => {
+            return Err(anyhow!(
+                "{e}; `continuum dataset recover {} OUT.mcap` rewrites it from what can be read",
+                path.display()
+            ))
+            .input()
+        }
+        Err(e) => return Err(e).input(),
+    };
     if let Some(damage) = &contents.damage {
         #[allow(clippy::print_stderr)]
         {
             eprintln!(
-                "warning: {damage}; using the {} messages before it",
+                "warning: {damage}; using the {} messages that could be read",
                 contents.messages.len()
             );
         }
@@ -189,6 +212,25 @@ fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
         writeln!(out, "skipped: {p}").runtime()?;
     }
     Ok(())
+}
+
+fn recover(args: &RecoverArgs) -> Result<(), Failure> {
+    let report = datasets::recover(&args.input, &args.output).map_err(|e| Failure {
+        // Writing the output is what failed while running; anything else is the input's fault.
+        code: if matches!(e, DatasetError::Write { .. }) {
+            1
+        } else {
+            2
+        },
+        error: e.into(),
+    })?;
+    writeln!(
+        std::io::stdout().lock(),
+        "{} -> {}: {report}",
+        args.input.display(),
+        args.output.display()
+    )
+    .runtime()
 }
 
 fn parse_arena(text: &str) -> anyhow::Result<(f64, f64)> {
