@@ -293,3 +293,148 @@ fn damaged_logs_give_errors_or_warnings_and_never_panic() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A rosbag2-like recording of another rover: three frames of the simulated lab on
+/// `/cam/image_rect` with a calibrated `camera_info` beside them (600 px focal length at
+/// 640 x 480), and poses on `/pose`; no channel metadata. Returns the arena size.
+fn third_party_bag(path: &Path) -> (f64, f64) {
+    use datasets::msgs::{
+        schema_text, CameraInfoMsg, Header, ImageMsg, PoseStampedMsg, RosMsg, CAMERA_INFO, IMAGE,
+        POSE_STAMPED,
+    };
+    use hal::{ArmCamera, Clock, Localization};
+    let mut lab = simrover::MarsLab::new(simrover::SimConfig::default(), 5).unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .compression(None)
+        .create(file)
+        .unwrap();
+    let mut channel = |topic: &str, ty: &str| {
+        let text = schema_text(ty).unwrap();
+        let schema = w.add_schema(ty, "ros2msg", text.as_bytes()).unwrap();
+        w.add_channel(schema, topic, "cdr", &Default::default())
+            .unwrap()
+    };
+    let ids = [
+        channel("/pose", POSE_STAMPED),
+        channel("/cam/image_rect", IMAGE),
+        channel("/cam/camera_info", CAMERA_INFO),
+    ];
+    for k in 0..3u32 {
+        let (pose, t) = lab.pose().unwrap();
+        let frame = lab.capture().unwrap();
+        let msgs = [
+            RosMsg::PoseStamped(PoseStampedMsg {
+                header: Header::at(t, "map"),
+                position: [pose.x_m, pose.y_m, 0.0],
+                orientation: datasets::msgs::yaw_to_quaternion(pose.theta_rad),
+            }),
+            RosMsg::Image(ImageMsg {
+                header: Header::at(frame.stamp_s, "cam_optical"),
+                height: frame.height,
+                width: frame.width,
+                encoding: "rgb8".into(),
+                is_bigendian: 0,
+                step: frame.width * 3,
+                data: frame.data.clone(),
+            }),
+            RosMsg::CameraInfo(Box::new(CameraInfoMsg {
+                header: Header::at(frame.stamp_s, "cam_optical"),
+                height: frame.height,
+                width: frame.width,
+                distortion_model: "plumb_bob".into(),
+                d: vec![0.0; 5],
+                k: [600.0, 0.0, 320.0, 0.0, 600.0, 240.0, 0.0, 0.0, 1.0],
+                r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+                p: [
+                    600.0, 0.0, 320.0, 0.0, 0.0, 600.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+                ],
+                binning_x: 0,
+                binning_y: 0,
+                roi: [0; 4],
+                roi_do_rectify: false,
+            })),
+        ];
+        for (id, msg) in ids.iter().zip(msgs) {
+            let ns = (frame.stamp_s * 1e9) as u64;
+            let header = mcap::records::MessageHeader {
+                channel_id: *id,
+                sequence: k,
+                log_time: ns,
+                publish_time: ns,
+            };
+            w.write_to_known_channel(&header, &msg.encode()).unwrap();
+        }
+        lab.wait(0.5).unwrap();
+    }
+    w.finish().unwrap();
+    lab.arena_m()
+}
+
+#[test]
+fn eval_takes_the_camera_from_flags_then_camera_info_then_the_log() {
+    let dir = temp_dir("camera");
+    let bag = dir.join("bag.mcap");
+    let (ax, ay) = third_party_bag(&bag);
+    let arena = format!("{ax},{ay}");
+    let out = dir.join("eval");
+    let eval = |extra: &[&str]| {
+        let mut args = vec![
+            "dataset",
+            "eval",
+            s(&bag),
+            "--out",
+            s(&out),
+            "--arena",
+            &arena,
+            "--image-topic",
+            "/cam/image_rect",
+            "--pose-topic",
+            "/pose",
+        ];
+        args.extend_from_slice(extra);
+        continuum(&args)
+    };
+    // The focal length alone does not give the ground sampling: a clear error, exit 2.
+    let (code, _, stderr) = eval(&[]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("bag.mcap") && stderr.contains("--camera-height-m"),
+        "{stderr}"
+    );
+    // 0.3 m above the ground over 600 px: 0.5 mm per pixel, from camera_info.
+    let (code, stdout, stderr) = eval(&["--camera-height-m", "0.3"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("camera: 640x480, 0.500 mm per pixel (camera_info)"),
+        "{stdout}"
+    );
+    let camera = &json(&out.join("eval.json"))["camera"];
+    assert!((camera["ground_sampling_m"].as_f64().unwrap() - 0.0005).abs() < 1e-12);
+    assert_eq!(camera["centre_from"], "default");
+    // Flags take precedence.
+    let (code, _, stderr) = eval(&[
+        "--camera-height-m",
+        "0.3",
+        "--gsd-mm",
+        "1",
+        "--camera-centre",
+        "-0.4,0.05",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let camera = &json(&out.join("eval.json"))["camera"];
+    assert_eq!(camera["ground_sampling_m"].as_f64().unwrap(), 0.001);
+    assert_eq!(camera["ground_sampling_from"], "given");
+    assert_eq!(camera["centre_m"], serde_json::json!([-0.4, 0.05]));
+    for bad in [
+        vec!["--gsd-mm", "-1"],
+        vec!["--camera-height-m", "nan"],
+        vec!["--camera-centre", "0.4"],
+    ] {
+        let (code, _, stderr) = eval(&bad);
+        assert_eq!(code, 2, "{bad:?}: {stderr}");
+        assert!(stderr.contains(bad[0]), "{stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

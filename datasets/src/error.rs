@@ -32,6 +32,14 @@ pub enum DatasetError {
         /// What does not agree, with byte offsets.
         detail: String,
     },
+    /// The log and what was given do not make a camera model.
+    #[error("{path}: camera model: {detail}")]
+    Camera {
+        /// The file.
+        path: String,
+        /// What is missing or wrong.
+        detail: String,
+    },
     /// A message whose schema we cannot decode.
     #[error("message {sequence} on {topic} at log time {log_time_s:.6} s: unknown schema `{schema}` (encoding `{encoding}`)")]
     UnknownSchema {

@@ -5,6 +5,7 @@
 //! image datasets offline through the executive's perception and belief update; and field data
 //! sets of (ground image, spectrometer count) pairs for the MVP study.
 
+mod camera;
 mod cdr;
 mod error;
 mod eval;
@@ -20,6 +21,7 @@ mod scan;
 mod summary;
 mod topics;
 
+pub use camera::{CameraOrigin, CameraSettings, CameraSource};
 pub use cdr::{CdrReader, CdrWriter, CDR_LE_HEADER};
 pub use error::DatasetError;
 pub use eval::{evaluate, lattice_of, EvalReport, EvalStep};

@@ -52,6 +52,17 @@ pub fn schema_text(name: &str) -> Option<String> {
             "Vector3 linear\nVector3 angular",
             &[("geometry_msgs/Vector3", VECTOR3)],
         ),
+        CAMERA_INFO => schema(
+            "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\nfloat64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\nRegionOfInterest roi",
+            &[
+                header[0],
+                header[1],
+                (
+                    "sensor_msgs/RegionOfInterest",
+                    "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify",
+                ),
+            ],
+        ),
         BOOL => schema("bool data", &[]),
         STRING => schema("string data", &[]),
         OCCUPANCY_GRID => schema(
@@ -74,6 +85,8 @@ pub fn schema_text(name: &str) -> Option<String> {
 
 /// `sensor_msgs/msg/Image`.
 pub const IMAGE: &str = "sensor_msgs/msg/Image";
+/// `sensor_msgs/msg/CameraInfo`.
+pub const CAMERA_INFO: &str = "sensor_msgs/msg/CameraInfo";
 /// `geometry_msgs/msg/PoseStamped`.
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
 /// `nav_msgs/msg/Odometry` (read, as rovers publish their localisation so).
@@ -157,6 +170,61 @@ pub struct ImageMsg {
     pub data: Vec<u8>,
 }
 
+/// `sensor_msgs/msg/CameraInfo`: the intrinsics of a pinhole camera and how its images were
+/// binned and cropped. `k[0] == 0` means uncalibrated (then `d`, `k`, `r` and `p` are zero).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraInfoMsg {
+    /// Stamp and the camera's optical frame.
+    pub header: Header,
+    /// Rows of the full image the camera was calibrated at.
+    pub height: u32,
+    /// Columns of the full image the camera was calibrated at.
+    pub width: u32,
+    /// The distortion model of `d` (`plumb_bob`, `rational_polynomial`, ...).
+    pub distortion_model: String,
+    /// Distortion coefficients.
+    pub d: Vec<f64>,
+    /// Row-major 3 x 3 intrinsic matrix: `fx 0 cx; 0 fy cy; 0 0 1`, pixels.
+    pub k: [f64; 9],
+    /// Row-major 3 x 3 rectification rotation.
+    pub r: [f64; 9],
+    /// Row-major 3 x 4 projection matrix of the rectified image.
+    pub p: [f64; 12],
+    /// Pixels binned together horizontally (0 or 1: none).
+    pub binning_x: u32,
+    /// Pixels binned together vertically (0 or 1: none).
+    pub binning_y: u32,
+    /// The region of interest: x offset, y offset, height, width (all 0: the full image).
+    pub roi: [u32; 4],
+    /// Whether the region should be rectified.
+    pub roi_do_rectify: bool,
+}
+
+impl CameraInfoMsg {
+    /// The focal lengths (x, y) in pixels of the images as published (after binning), when
+    /// the camera is calibrated.
+    pub fn focal_px(&self) -> Option<(f64, f64)> {
+        let bin = |b: u32| f64::from(b.max(1));
+        let (fx, fy) = (
+            self.k[0] / bin(self.binning_x),
+            self.k[4] / bin(self.binning_y),
+        );
+        (fx.is_finite() && fy.is_finite() && fx > 0.0 && fy > 0.0).then_some((fx, fy))
+    }
+
+    /// The size (width, height) of the images as published: the region of interest when one
+    /// is set, else the full image, after binning.
+    pub fn image_size(&self) -> (u32, u32) {
+        let [_, _, roi_h, roi_w] = self.roi;
+        let (w, h) = if roi_w > 0 && roi_h > 0 {
+            (roi_w, roi_h)
+        } else {
+            (self.width, self.height)
+        };
+        (w / self.binning_x.max(1), h / self.binning_y.max(1))
+    }
+}
+
 /// `geometry_msgs/msg/PoseStamped`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseStampedMsg {
@@ -222,6 +290,8 @@ pub struct OccupancyGridMsg {
 pub enum RosMsg {
     /// An image.
     Image(ImageMsg),
+    /// A camera's intrinsics.
+    CameraInfo(Box<CameraInfoMsg>),
     /// A pose.
     PoseStamped(PoseStampedMsg),
     /// Odometry (a pose with covariance and a twist).
@@ -241,6 +311,7 @@ impl RosMsg {
     pub fn type_name(&self) -> &'static str {
         match self {
             RosMsg::Image(_) => IMAGE,
+            RosMsg::CameraInfo(_) => CAMERA_INFO,
             RosMsg::PoseStamped(_) => POSE_STAMPED,
             RosMsg::Odometry(_) => ODOMETRY,
             RosMsg::Twist(_) => TWIST,
@@ -262,6 +333,23 @@ impl RosMsg {
                 w.u8(m.is_bigendian);
                 w.u32(m.step);
                 w.bytes(&m.data);
+            }
+            RosMsg::CameraInfo(m) => {
+                m.header.write(&mut w);
+                w.u32(m.height);
+                w.u32(m.width);
+                w.string(&m.distortion_model);
+                w.u32(m.d.len() as u32);
+                let matrices = m.k.iter().chain(&m.r).chain(&m.p);
+                for v in m.d.iter().chain(matrices) {
+                    w.f64(*v);
+                }
+                w.u32(m.binning_x);
+                w.u32(m.binning_y);
+                for v in m.roi {
+                    w.u32(v);
+                }
+                w.u8(u8::from(m.roi_do_rectify));
             }
             RosMsg::PoseStamped(m) => {
                 m.header.write(&mut w);
@@ -309,6 +397,7 @@ impl RosMsg {
 fn normalise_type(name: &str) -> Option<&'static str> {
     [
         IMAGE,
+        CAMERA_INFO,
         POSE_STAMPED,
         ODOMETRY,
         TWIST,
@@ -353,6 +442,7 @@ fn decode_known(kind: &str, data: &[u8]) -> Result<RosMsg, String> {
             step: r.u32("step")?,
             data: r.bytes("data")?.to_vec(),
         }),
+        CAMERA_INFO => RosMsg::CameraInfo(Box::new(read_camera_info(&mut r)?)),
         POSE_STAMPED => {
             let header = Header::read(&mut r)?;
             let (position, orientation) = read_pose(&mut r)?;
@@ -421,6 +511,49 @@ fn decode_known(kind: &str, data: &[u8]) -> Result<RosMsg, String> {
                 data,
             })
         }
+    })
+}
+
+fn read_camera_info(r: &mut CdrReader) -> Result<CameraInfoMsg, String> {
+    let header = Header::read(r)?;
+    let height = r.u32("height")?;
+    let width = r.u32("width")?;
+    let distortion_model = r.string("distortion_model")?;
+    // Each coefficient is read from the message: a count larger than the message ends in an
+    // error at its end, not in an allocation of that size.
+    let n = r.u32("d")?;
+    let mut d = Vec::new();
+    for _ in 0..n {
+        d.push(r.f64("d")?);
+    }
+    let mut read = |what: &str, out: &mut [f64]| -> Result<(), String> {
+        for v in out.iter_mut() {
+            *v = r.f64(what)?;
+        }
+        Ok(())
+    };
+    let (mut k, mut rot, mut p) = ([0.0; 9], [0.0; 9], [0.0; 12]);
+    read("k", &mut k)?;
+    read("r", &mut rot)?;
+    read("p", &mut p)?;
+    Ok(CameraInfoMsg {
+        header,
+        height,
+        width,
+        distortion_model,
+        d,
+        k,
+        r: rot,
+        p,
+        binning_x: r.u32("binning_x")?,
+        binning_y: r.u32("binning_y")?,
+        roi: [
+            r.u32("roi.x_offset")?,
+            r.u32("roi.y_offset")?,
+            r.u32("roi.height")?,
+            r.u32("roi.width")?,
+        ],
+        roi_do_rectify: r.u8("roi.do_rectify")? != 0,
     })
 }
 

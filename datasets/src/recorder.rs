@@ -21,8 +21,9 @@ use hal::{
 
 use crate::error::DatasetError;
 use crate::msgs::{
-    schema_text, seconds_to_ns, yaw_to_quaternion, Header, ImageMsg, OccupancyGridMsg,
-    PoseStampedMsg, RosMsg, TwistMsg, BOOL, IMAGE, OCCUPANCY_GRID, POSE_STAMPED, STRING, TWIST,
+    schema_text, seconds_to_ns, yaw_to_quaternion, CameraInfoMsg, Header, ImageMsg,
+    OccupancyGridMsg, PoseStampedMsg, RosMsg, TwistMsg, BOOL, CAMERA_INFO, IMAGE, OCCUPANCY_GRID,
+    POSE_STAMPED, STRING, TWIST,
 };
 use crate::topics::Topics;
 
@@ -385,6 +386,8 @@ impl<R: ArmCamera> ArmCamera for Recorder<R> {
             data: frame.data.clone(),
         });
         self.record(|t| t.image.clone(), frame.stamp_s, msg);
+        let info = camera_info(&frame);
+        self.record(Topics::camera_info, frame.stamp_s, info);
         Ok(frame)
     }
 
@@ -454,5 +457,35 @@ impl<R: Clock> Clock for Recorder<R> {
     }
 }
 
+/// The `camera_info` published with a frame, as a rosbag2 recording of a camera driver has it.
+/// Our camera model is a ground sampling distance and a footprint on the ground, not a focal
+/// length and a height above it, so the camera is uncalibrated in CameraInfo's terms
+/// (`k[0] == 0`, no distortion model): the message carries the image size, and the ground
+/// sampling and footprint stay in the image channel's metadata.
+fn camera_info(frame: &Frame) -> RosMsg {
+    RosMsg::CameraInfo(Box::new(CameraInfoMsg {
+        header: Header::at(frame.stamp_s, "arm_camera"),
+        height: frame.height,
+        width: frame.width,
+        distortion_model: String::new(),
+        d: Vec::new(),
+        k: [0.0; 9],
+        r: [0.0; 9],
+        p: [0.0; 12],
+        binning_x: 0,
+        binning_y: 0,
+        roi: [0; 4],
+        roi_do_rectify: false,
+    }))
+}
+
 /// The schema names this crate writes, for listings.
-pub const WRITTEN_TYPES: [&str; 6] = [IMAGE, POSE_STAMPED, TWIST, BOOL, STRING, OCCUPANCY_GRID];
+pub const WRITTEN_TYPES: [&str; 7] = [
+    IMAGE,
+    CAMERA_INFO,
+    POSE_STAMPED,
+    TWIST,
+    BOOL,
+    STRING,
+    OCCUPANCY_GRID,
+];

@@ -4,7 +4,8 @@
 //! without skipping frames. Drive commands, `stop` and the lamp are accepted and ignored: the
 //! recording already holds what the rover did. After the last frame every sensor call is
 //! `HalError::Disconnected`. Frames that cannot be used (bad size, unknown encoding) are skipped
-//! and kept in [`Replay::problems`].
+//! and kept in [`Replay::problems`]. The camera model comes from the caller's settings, the
+//! log's `camera_info` and the image channel's metadata (see `camera`).
 
 use std::path::Path;
 
@@ -12,10 +13,11 @@ use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
 
+use crate::camera::{camera_model, CameraOrigin, CameraSettings};
 use crate::error::DatasetError;
 use crate::msgs::RosMsg;
 use crate::reader::{read_log, LogContents};
-use crate::recorder::{META_ARENA_X, META_ARENA_Y, META_CX, META_CY, META_GSD};
+use crate::recorder::{META_ARENA_X, META_ARENA_Y};
 use crate::topics::Topics;
 
 /// One recorded frame with what was known when it was taken.
@@ -38,27 +40,28 @@ pub struct Replay {
     next: usize,
     now_s: f64,
     camera: CameraModel,
+    camera_origin: CameraOrigin,
     arena_m: Option<(f64, f64)>,
     problems: Vec<DatasetError>,
 }
 
 impl Replay {
-    /// Opens a log file (see [`Replay::from_contents`]; `camera` is the fallback model).
+    /// Opens a log file (see [`Replay::from_contents`]).
     pub fn open(
         path: &Path,
         topics: &Topics,
-        camera: Option<CameraModel>,
+        camera: &CameraSettings,
     ) -> Result<Self, DatasetError> {
         Self::from_contents(&read_log(path)?, topics, camera)
     }
 
-    /// Builds a replay from a read log. The camera model is taken from the log's image channel
-    /// (our recordings store it), else `camera` is used; a log with neither, or with no usable
-    /// frame, is an error.
+    /// Builds a replay from a read log. The camera model is built from `camera`, the log's
+    /// `camera_info` and the image channel's metadata (see [`CameraSettings`]); a log with no
+    /// usable frame, or without the ground sampling anywhere, is an error.
     pub fn from_contents(
         contents: &LogContents,
         topics: &Topics,
-        camera: Option<CameraModel>,
+        camera: &CameraSettings,
     ) -> Result<Self, DatasetError> {
         let mut problems: Vec<DatasetError> = contents.damage.iter().cloned().collect();
         // Poses and lamp states in log order, then frames matched against them.
@@ -89,8 +92,11 @@ impl Replay {
             }
         }
         poses.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut recorded = None;
         let mut arena_m = None;
+        let metadata = images
+            .first()
+            .map(|(m, _)| m.channel_metadata.clone())
+            .unwrap_or_default();
         let mut frames = Vec::new();
         for (m, uv_on) in images {
             let meta = &m.channel_metadata;
@@ -105,17 +111,6 @@ impl Replay {
                     continue;
                 }
             };
-            if recorded.is_none() {
-                if let (Some(g), Some(cx), Some(cy)) = (num(META_GSD), num(META_CX), num(META_CY)) {
-                    recorded = Some(CameraModel {
-                        width: frame.width,
-                        height: frame.height,
-                        ground_sampling_m: g,
-                        centre_x_m: cx,
-                        centre_y_m: cy,
-                    });
-                }
-            }
             let j = poses.partition_point(|p| p.0 <= frame.stamp_s);
             let pose = (j > 0).then(|| (poses[j - 1].1, poses[j - 1].0));
             frames.push(RecordedFrame {
@@ -126,16 +121,6 @@ impl Replay {
             });
         }
         frames.sort_by(|a, b| a.frame.stamp_s.total_cmp(&b.frame.stamp_s));
-        let Some(camera) = recorded.or(camera) else {
-            return Err(DatasetError::Corrupt {
-                path: contents.path.clone(),
-                messages_read: contents.messages.len(),
-                detail: format!(
-                    "no camera model: the image topic {} carries none and none was given",
-                    topics.image
-                ),
-            });
-        };
         if frames.is_empty() {
             let why = problems
                 .first()
@@ -147,15 +132,25 @@ impl Replay {
                 detail: format!("no usable frame on {}{why}", topics.image),
             });
         }
-        let now_s = frames[0].frame.stamp_s;
+        let first = &frames[0].frame;
+        let size = (first.width, first.height);
+        let now_s = first.stamp_s;
+        let (camera, camera_origin) =
+            camera_model(contents, topics, camera, size, &metadata, &mut problems)?;
         Ok(Self {
             frames,
             next: 0,
             now_s,
             camera,
+            camera_origin,
             arena_m,
             problems,
         })
+    }
+
+    /// Where the camera model's ground sampling and footprint centre came from.
+    pub fn camera_origin(&self) -> CameraOrigin {
+        self.camera_origin
     }
 
     /// Usable frames in the log.

@@ -20,6 +20,18 @@ pub struct Topics {
     pub ground_truth: String,
 }
 
+impl Topics {
+    /// The camera's intrinsics (`sensor_msgs/msg/CameraInfo`): `camera_info` beside the image
+    /// topic, as ROS 2 camera drivers publish it (`/arm_camera/image_raw` gives
+    /// `/arm_camera/camera_info`).
+    pub fn camera_info(&self) -> String {
+        match self.image.rsplit_once('/') {
+            Some((namespace, _)) => format!("{namespace}/camera_info"),
+            None => "camera_info".to_string(),
+        }
+    }
+}
+
 impl Default for Topics {
     fn default() -> Self {
         Self {

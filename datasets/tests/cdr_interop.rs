@@ -7,8 +7,8 @@
 
 use byteorder::LittleEndian;
 use datasets::msgs::{
-    Header, ImageMsg, OccupancyGridMsg, OdometryMsg, PoseStampedMsg, RosMsg, TwistMsg, BOOL, IMAGE,
-    OCCUPANCY_GRID, ODOMETRY, POSE_STAMPED, TWIST,
+    CameraInfoMsg, Header, ImageMsg, OccupancyGridMsg, OdometryMsg, PoseStampedMsg, RosMsg,
+    TwistMsg, BOOL, CAMERA_INFO, IMAGE, OCCUPANCY_GRID, ODOMETRY, POSE_STAMPED, TWIST,
 };
 use hal::ros2::msgs as ros;
 
@@ -96,6 +96,78 @@ fn poses_twists_and_flags_agree_both_ways() {
     let b: ros::Bool = theirs(&RosMsg::Bool(true));
     assert!(b.data);
     assert_eq!(ours(BOOL, &ros::Bool { data: false }), RosMsg::Bool(false));
+}
+
+/// `sensor_msgs/msg/RegionOfInterest`, field for field (hal has no CameraInfo).
+#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct RegionOfInterest {
+    x_offset: u32,
+    y_offset: u32,
+    height: u32,
+    width: u32,
+    do_rectify: bool,
+}
+
+/// `sensor_msgs/msg/CameraInfo`, field for field.
+#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct CameraInfo {
+    header: ros::Header,
+    height: u32,
+    width: u32,
+    distortion_model: String,
+    d: Vec<f64>,
+    k: [f64; 9],
+    r: [f64; 9],
+    p: [f64; 12],
+    binning_x: u32,
+    binning_y: u32,
+    roi: RegionOfInterest,
+}
+
+#[test]
+fn camera_info_agrees_both_ways() {
+    let mut p = [0.0; 12];
+    (p[0], p[2], p[5], p[6], p[10]) = (601.0, 321.5, 602.0, 241.5, 1.0);
+    let msg = CameraInfoMsg {
+        header: header(),
+        height: 960,
+        width: 1280,
+        distortion_model: "plumb_bob".into(),
+        d: vec![-0.25, 0.07, 0.001, -0.0005, 0.0],
+        k: [600.0, 0.0, 640.5, 0.0, 600.5, 480.5, 0.0, 0.0, 1.0],
+        r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        p,
+        binning_x: 2,
+        binning_y: 2,
+        roi: [8, 4, 480, 640],
+        roi_do_rectify: true,
+    };
+    let c: CameraInfo = theirs(&RosMsg::CameraInfo(Box::new(msg.clone())));
+    assert_eq!((c.width, c.height, c.binning_x), (1280, 960, 2));
+    assert_eq!(c.distortion_model, "plumb_bob");
+    assert_eq!(c.d, msg.d);
+    assert_eq!((c.k, c.r, c.p), (msg.k, msg.r, msg.p));
+    assert_eq!(
+        c.roi,
+        RegionOfInterest {
+            x_offset: 8,
+            y_offset: 4,
+            height: 480,
+            width: 640,
+            do_rectify: true
+        }
+    );
+    assert_eq!(ours(CAMERA_INFO, &c), RosMsg::CameraInfo(Box::new(msg)));
+    // An empty distortion vector (an uncalibrated camera) keeps the matrices aligned.
+    let bare = CameraInfo {
+        d: Vec::new(),
+        distortion_model: String::new(),
+        ..c
+    };
+    let RosMsg::CameraInfo(back) = ours("sensor_msgs/CameraInfo", &bare) else {
+        panic!("not a camera_info")
+    };
+    assert_eq!((back.k, back.p, back.binning_y), (bare.k, bare.p, 2));
 }
 
 #[test]

@@ -13,7 +13,7 @@ use datasets::{read_log, read_log_bytes, LogInfo, Recorder, RecorderOptions, Rep
 use hal::{ArmCamera, Localization};
 use proptest::prelude::*;
 use simrover::{MarsLab, SimConfig};
-use support::{record_session, temp_file};
+use support::{no_camera_settings, record_session, temp_file};
 
 #[test]
 fn what_is_recorded_reads_back_exactly() {
@@ -56,7 +56,7 @@ fn what_is_recorded_reads_back_exactly() {
         other => panic!("{other:?}"),
     }
     // The replay hands the frames back with the lamp state and the pose they were taken with.
-    let mut replay = Replay::from_contents(&log, &t, None).unwrap();
+    let mut replay = Replay::from_contents(&log, &t, &no_camera_settings()).unwrap();
     assert_eq!(replay.frame_count(), frames.len());
     let lamp: Vec<bool> = std::iter::from_fn(|| replay.next_recorded().map(|r| r.uv_on)).collect();
     assert_eq!(lamp[..2], [false, true]);
@@ -165,11 +165,12 @@ fn after_a_flush_everything_recorded_is_on_disk_while_recording_goes_on() {
     };
     assert_eq!(on_disk(&path), 0, "written before any flush");
     rover.flush().unwrap();
-    assert_eq!(on_disk(&path), 3, "a flush left messages in memory");
+    // Two poses, the frame and its camera_info.
+    assert_eq!(on_disk(&path), 4, "a flush left messages in memory");
     // A flush with nothing new writes nothing and is not an error.
     rover.flush().unwrap();
     let (_, stats) = rover.finish();
-    assert_eq!(stats.unwrap().messages, 3);
+    assert_eq!(stats.unwrap().messages, 4);
     std::fs::remove_file(&path).unwrap();
 }
 

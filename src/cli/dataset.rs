@@ -12,8 +12,10 @@ use autonomy::mission::MissionSetup;
 use autonomy::occupancy::SafetyMap;
 use clap::{Args, Subcommand};
 use datasets::msgs::RosMsg;
-use datasets::{evaluate, export, read_log, DatasetError, LogContents, LogInfo, Replay, Topics};
-use hal::{CameraModel, OccupancyGrid};
+use datasets::{
+    evaluate, export, read_log, CameraSettings, DatasetError, LogContents, LogInfo, Replay, Topics,
+};
+use hal::OccupancyGrid;
 use simrover::LocationType;
 
 use super::mission::{load, sensor_footprints};
@@ -94,10 +96,17 @@ pub struct EvalArgs {
     /// Arena size `X,Y` in metres, for logs that do not store it (ours do).
     #[arg(long, value_name = "X,Y")]
     arena: Option<String>,
-    /// Ground sampling distance of the camera, millimetres per pixel, for logs that do not
-    /// store the camera model (ours do).
-    #[arg(long)]
+    /// Ground sampling distance of the camera, millimetres per pixel (overrides the log's).
+    #[arg(long, allow_negative_numbers = true)]
     gsd_mm: Option<f64>,
+    /// The camera's height above the ground, metres: with a calibrated `camera_info` beside the
+    /// image topic, the ground sampling is this over its focal length.
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    camera_height_m: Option<f64>,
+    /// The camera footprint's centre in the rover's body frame `X,Y` (forward, left), metres
+    /// (overrides the log's; default 0.5,0).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    camera_centre: Option<String>,
     #[command(flatten)]
     topics: TopicArgs,
 }
@@ -233,16 +242,46 @@ fn recover(args: &RecoverArgs) -> Result<(), Failure> {
     .runtime()
 }
 
-fn parse_arena(text: &str) -> anyhow::Result<(f64, f64)> {
+/// Two numbers `X,Y`.
+fn parse_pair(flag: &str, text: &str) -> anyhow::Result<(f64, f64)> {
     let parts: Vec<f64> = text
         .split(',')
         .map(|p| p.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|_| anyhow!("--arena: `{text}` is not X,Y"))?;
+        .map_err(|_| anyhow!("{flag}: `{text}` is not X,Y"))?;
     match parts[..] {
-        [x, y] if x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 => Ok((x, y)),
+        [x, y] if x.is_finite() && y.is_finite() => Ok((x, y)),
+        _ => Err(anyhow!("{flag}: `{text}` is not two numbers X,Y")),
+    }
+}
+
+fn parse_arena(text: &str) -> anyhow::Result<(f64, f64)> {
+    match parse_pair("--arena", text)? {
+        (x, y) if x > 0.0 && y > 0.0 => Ok((x, y)),
         _ => Err(anyhow!("--arena: `{text}` is not two positive sizes X,Y")),
     }
+}
+
+/// The camera flags of `dataset eval`, checked; the default footprint centre is the simulated
+/// camera's (also the `[ros2.camera]` default).
+fn camera_settings(args: &EvalArgs) -> anyhow::Result<CameraSettings> {
+    let positive = |flag: &str, v: Option<f64>| match v {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(anyhow!("{flag} must be a positive number, not {v}"))
+        }
+        v => Ok(v),
+    };
+    let sim = simrover::SimConfig::default().camera;
+    Ok(CameraSettings {
+        ground_sampling_m: positive("--gsd-mm", args.gsd_mm)?.map(|g| g * 1e-3),
+        height_above_ground_m: positive("--camera-height-m", args.camera_height_m)?,
+        centre_m: args
+            .camera_centre
+            .as_deref()
+            .map(|t| parse_pair("--camera-centre", t))
+            .transpose()?,
+        default_centre_m: (sim.centre_x_m, sim.centre_y_m),
+    })
 }
 
 /// The last recorded ground truth, if the log holds one of the map's size.
@@ -271,17 +310,16 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let file = load(args.config.as_deref()).input()?;
     let contents = open(&args.file)?;
     let topics = args.topics.topics();
-    let fallback = args.gsd_mm.map(|gsd| {
-        let c = simrover::SimConfig::default().camera;
-        CameraModel {
-            width: c.width,
-            height: c.height,
-            ground_sampling_m: gsd * 1e-3,
-            centre_x_m: c.centre_x_m,
-            centre_y_m: c.centre_y_m,
+    let settings = camera_settings(args).input()?;
+    let mut replay = match Replay::from_contents(&contents, &topics, &settings) {
+        Err(e @ DatasetError::Camera { .. }) => {
+            return Err(anyhow!(
+                "{e}; give --gsd-mm G, or --camera-height-m H with a calibrated camera_info"
+            ))
+            .input()
         }
-    });
-    let mut replay = Replay::from_contents(&contents, &topics, fallback).input()?;
+        replay => replay.input()?,
+    };
     let arena = match (&args.arena, replay.arena_m()) {
         (Some(text), _) => parse_arena(text).input()?,
         (None, Some(a)) => a,
@@ -353,6 +391,13 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         "info_gain_nats": report.info_gain(),
         "recognition": recognition,
         "map_accuracy": accuracy,
+        "camera": {
+            "width": camera.width, "height": camera.height,
+            "ground_sampling_m": camera.ground_sampling_m,
+            "centre_m": [camera.centre_x_m, camera.centre_y_m],
+            "ground_sampling_from": replay.camera_origin().ground_sampling.name(),
+            "centre_from": replay.camera_origin().centre.name(),
+        },
         "problems": replay.problems().iter().map(ToString::to_string).collect::<Vec<_>>(),
         "wall_s": report.wall_s,
         "steps": report.steps.iter().map(|s| serde_json::json!({
@@ -405,6 +450,19 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         report.steps.len() - cameras,
         report.frames_used(),
         report.rocks_registered
+    )
+    .runtime()?;
+    let origin = replay.camera_origin();
+    writeln!(
+        out,
+        "camera: {}x{}, {:.3} mm per pixel ({}), footprint centre {:.3}, {:.3} m ({})",
+        camera.width,
+        camera.height,
+        camera.ground_sampling_m * 1e3,
+        origin.ground_sampling.name(),
+        camera.centre_x_m,
+        camera.centre_y_m,
+        origin.centre.name()
     )
     .runtime()?;
     writeln!(

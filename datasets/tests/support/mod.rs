@@ -145,3 +145,15 @@ pub fn move_bytes(bytes: &[u8], range: std::ops::Range<usize>, to: usize) -> Vec
     rest.splice(at..at, piece);
     rest
 }
+
+/// Camera settings that give nothing: the model comes from the log (the default footprint
+/// centre is the simulated camera's).
+pub fn no_camera_settings() -> datasets::CameraSettings {
+    let c = SimConfig::default().camera;
+    datasets::CameraSettings {
+        ground_sampling_m: None,
+        height_above_ground_m: None,
+        centre_m: None,
+        default_centre_m: (c.centre_x_m, c.centre_y_m),
+    }
+}
