@@ -156,7 +156,7 @@ pub fn read_log(path: &Path) -> Result<LogContents, DatasetError> {
 }
 
 /// Reads every message of an MCAP file held in memory, whatever the bytes: never a panic, and
-/// nothing allocated beyond the file's own size.
+/// memory in proportion to the file, never to what a length field in it claims.
 ///
 /// A file that is not MCAP, that has no readable message, or whose data section is no longer
 /// what was written ([`DatasetError::Inconsistent`]: the data-end CRC fails although every chunk
@@ -204,14 +204,19 @@ pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetEr
         });
     }
     let damage = scan.damage.first().map(|first| {
-        let more = scan.damage.len() - 1;
+        // Past the first hundred, places read past are counted, not listed.
+        let listed = scan
+            .damage
+            .iter()
+            .filter(|d| matches!(d.after, After::ReadOn(_)));
+        let more = scan.damage.len() - 1 + (scan.skipped_places - listed.count());
         let resumed = match first.after {
             After::ReadOn(at) => format!("; read on from byte {at}"),
             After::Stopped | After::PastData => String::new(),
         };
         let others = match more {
             0 => String::new(),
-            n => format!("; {n} more damaged places skipped"),
+            n => format!("; {n} more damaged places"),
         };
         DatasetError::Corrupt {
             path: path.to_string(),

@@ -4,6 +4,7 @@
 //! and metadata, into a whole MCAP file (chunks, indexes, summary, footer) by `mcap::Writer`,
 //! which the seeking readers open. Chunks that repeat an earlier one byte for byte are left out.
 
+use std::collections::BTreeSet;
 use std::fmt;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
@@ -147,12 +148,14 @@ pub fn recover_bytes<W: Write + Seek>(
             .map_err(write)?;
         schemas += 1;
     }
-    let mut channels = Vec::new();
+    let mut channels = BTreeSet::new();
     for (&id, c) in &scan.channels {
         let added =
             writer.add_channel_with_id(id, c.schema_id, &c.topic, &c.message_encoding, &c.metadata);
         match added {
-            Ok(_) => channels.push(id),
+            Ok(_) => {
+                channels.insert(id);
+            }
             // Only a channel from the summary can name a schema nobody defines.
             Err(e) => inconsistencies.push(format!("channel {id} ({}) left out: {e}", c.topic)),
         }
@@ -184,6 +187,7 @@ pub fn recover_bytes<W: Write + Seek>(
         .damage
         .iter()
         .filter(|d| matches!(d.after, After::ReadOn(_)))
+        .take(3)
         .map(|d| d.detail.clone())
         .collect();
     Ok(RecoveryReport {
@@ -193,7 +197,7 @@ pub fn recover_bytes<W: Write + Seek>(
         chunks: scan.chunks,
         attachments_and_metadata: scan.attachments.len() + scan.metadata.len(),
         stopped: stop.map(|d| format!("byte {}: {}", d.offset, d.detail)),
-        skipped: (skipped.iter().take(3).cloned().collect(), skipped.len()),
+        skipped: (skipped, scan.skipped_places),
         repeated_chunks: scan.repeated_chunks.len(),
         inconsistencies,
     })

@@ -26,6 +26,9 @@ use crate::summary::{footer, read_summary, FooterAt, SummaryView};
 /// Channel id, sequence, log and publish times: the fixed start of a message record.
 const MESSAGE_HEAD: usize = 2 + 4 + 8 + 8;
 
+/// Damaged places read past that are described; the rest are only counted.
+const MAX_SKIPPED_LISTED: usize = 100;
+
 /// One message, its data borrowed from the file.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ScannedMessage<'a> {
@@ -79,8 +82,11 @@ pub(crate) struct Scan<'a> {
     /// Chunks left out because they repeat an earlier one byte for byte: (offset, the
     /// earlier one's offset).
     pub repeated_chunks: Vec<(u64, u64)>,
-    /// Damage, in file order.
+    /// Damage, in file order: where reading stopped and what is wrong past the data section,
+    /// and the first [`MAX_SKIPPED_LISTED`] places read past.
     pub damage: Vec<Damage>,
+    /// Damaged places read past, listed or not.
+    pub skipped_places: usize,
     /// Ways in which the data section is not what was written although no damage explains it.
     pub inconsistencies: Vec<String>,
 }
@@ -152,23 +158,40 @@ struct Scanner<'a, 's> {
 
 impl<'a> Scanner<'a, '_> {
     fn damage(&mut self, place: Range<u64>, detail: String, after: After) {
-        self.out.damage.push(Damage {
-            offset: place.start,
-            messages_before: self.out.messages.len(),
-            detail,
-            after,
-        });
-        self.damaged.push(place);
+        let skipped = matches!(after, After::ReadOn(_));
+        if skipped {
+            self.out.skipped_places += 1;
+        }
+        if !skipped || self.out.skipped_places <= MAX_SKIPPED_LISTED {
+            self.out.damage.push(Damage {
+                offset: place.start,
+                messages_before: self.out.messages.len(),
+                detail,
+                after,
+            });
+        }
+        if after == After::PastData {
+            return;
+        }
+        // The walk only moves forward: the places stay sorted, and touching ones are merged.
+        match self.damaged.last_mut() {
+            Some(last) if last.end == place.start => last.end = place.end,
+            _ => self.damaged.push(place),
+        }
     }
 
-    /// The next chunk the summary lists after a broken record.
+    /// Whether a byte of the data section lies in a damaged place.
+    fn in_damage(&self, offset: u64) -> bool {
+        let i = self.damaged.partition_point(|r| r.start <= offset);
+        i > 0 && self.damaged[i - 1].contains(&offset)
+    }
+
+    /// The next chunk the summary lists after a broken record (its index is sorted by offset).
     fn resume_after(&self, offset: usize) -> Option<usize> {
         let index = &self.summary?.chunk_indexes;
-        index
-            .iter()
-            .filter_map(|c| usize::try_from(c.chunk_start_offset).ok())
-            .filter(|&o| o > offset && o < self.bytes.len())
-            .min()
+        let i = index.partition_point(|c| c.chunk_start_offset <= offset as u64);
+        let next = usize::try_from(index.get(i)?.chunk_start_offset).ok()?;
+        (next < self.bytes.len()).then_some(next)
     }
 
     fn walk(&mut self) {
@@ -255,16 +278,14 @@ impl<'a> Scanner<'a, '_> {
         match record {
             Record::Header(h) => self.out.profile = h.profile,
             Record::Schema { header, data } => {
-                let mut defs = std::mem::take(&mut self.defined);
-                let added = self.add_schema(&mut defs, header, data.into_owned());
-                self.defined = defs;
-                added?;
+                let mut defs = Definitions::default();
+                self.add_schema(&mut defs, header, data.into_owned())?;
+                self.defined.schemas.extend(defs.schemas);
             }
             Record::Channel(channel) => {
-                let mut defs = std::mem::take(&mut self.defined);
-                let added = self.add_channel(&mut defs, channel);
-                self.defined = defs;
-                added?;
+                let mut defs = Definitions::default();
+                self.add_channel(&mut defs, channel)?;
+                self.defined.channels.extend(defs.channels);
             }
             Record::Attachment { header, data, .. } => {
                 self.out.attachments.push(mcap::Attachment {
@@ -322,7 +343,7 @@ impl<'a> Scanner<'a, '_> {
             .get(&header.id)
             .or_else(|| self.defined.schemas.get(&header.id));
         match earlier {
-            Some(e) if *e != (header.clone(), data.clone()) => {
+            Some((h, d)) if *h != header || *d != data => {
                 Err(format!("schema {} is defined again differently", header.id))
             }
             Some(_) => Ok(()),
@@ -549,9 +570,12 @@ impl<'a> Scanner<'a, '_> {
         if index.is_empty() {
             return Vec::new();
         }
+        let listed: BTreeMap<u64, &records::ChunkIndex> =
+            index.iter().map(|i| (i.chunk_start_offset, i)).collect();
+        let read: BTreeMap<u64, &ChunkSeen> = self.seen.iter().map(|s| (s.offset, s)).collect();
         let mut out = Vec::new();
         for seen in &self.seen {
-            match index.iter().find(|i| i.chunk_start_offset == seen.offset) {
+            match listed.get(&seen.offset) {
                 None => out.push(format!(
                     "the chunk at byte {} is not in the summary's chunk index",
                     seen.offset
@@ -568,10 +592,8 @@ impl<'a> Scanner<'a, '_> {
                 Some(_) => {}
             }
         }
-        for i in index {
-            let o = i.chunk_start_offset;
-            let read = self.seen.iter().any(|s| s.offset == o);
-            if !read && !self.damaged.iter().any(|r| r.contains(&o)) {
+        for &o in listed.keys() {
+            if !read.contains_key(&o) && !self.in_damage(o) {
                 out.push(format!(
                     "the summary's chunk index lists a chunk at byte {o} that is not there"
                 ));

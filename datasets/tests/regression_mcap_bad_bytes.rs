@@ -130,3 +130,21 @@ fn a_repeated_chunk_in_a_recording_cut_short_is_an_error() {
     let first: Vec<_> = whole.messages[..n].iter().map(key).collect();
     assert_eq!(keys, first);
 }
+
+#[test]
+fn a_hundred_thousand_broken_records_are_counted_in_one_error() {
+    // Empty schema records (too short to parse) from the magic to the end: each is damage read
+    // past, the end is a cut; the error counts them all without describing each.
+    let mut bytes = mcap::MAGIC.to_vec();
+    for _ in 0..100_000 {
+        bytes.push(op::SCHEMA);
+        bytes.extend_from_slice(&0u64.to_le_bytes());
+    }
+    let err = read_log_bytes("broken.mcap", &bytes).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.starts_with("broken.mcap: the schema record at byte 8: "),
+        "{text}"
+    );
+    assert!(text.contains("; 100000 more damaged places"), "{text}");
+}
