@@ -1,8 +1,8 @@
 //! A bounded corpus run of the MCAP reader and recovery: a small real recording, damaged by
 //! proptest (bytes flipped or overwritten, record lengths set to extremes, cuts, ranges repeated,
-//! removed or inserted, up to three at once). Reading must give `Ok` or a typed error and never
-//! panic; an `Ok` without damage must be exactly the recording; a recovery that succeeds must be
-//! a whole file that the crate's strict reader opens.
+//! removed or inserted, up to three at once). Reading, decoding every message and replaying must
+//! give `Ok` or a typed error and never panic; an `Ok` without damage must be exactly the
+//! recording; a recovery that succeeds must be a whole file that the crate's strict reader opens.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -10,10 +10,10 @@ mod support;
 
 use std::sync::OnceLock;
 
-use datasets::{read_log_bytes, recover_bytes, LogMessage};
+use datasets::{read_log_bytes, recover_bytes, LogMessage, Replay, Topics};
 use proptest::prelude::*;
 use proptest::sample::Index;
-use support::{records, tiny_recording};
+use support::{no_camera_settings, records, tiny_recording};
 
 fn corpus() -> &'static [u8] {
     static BYTES: OnceLock<Vec<u8>> = OnceLock::new();
@@ -133,6 +133,11 @@ proptest! {
         match read_log_bytes("damaged.mcap", &bytes) {
             Ok(log) => {
                 prop_assert!(!log.messages.is_empty());
+                // Every message decoded, and the log replayed: errors, never a panic.
+                for m in &log.messages {
+                    let _ = m.decode();
+                }
+                let _ = Replay::from_contents(&log, &Topics::default(), &no_camera_settings());
                 if log.damage.is_none() {
                     let keys: Vec<Key> = log.messages.iter().map(key).collect();
                     prop_assert_eq!(&keys[..], original(), "read as whole, but not the recording");
@@ -150,6 +155,49 @@ proptest! {
             let back = read_log_bytes("recovered.mcap", &out).unwrap();
             prop_assert!(back.damage.is_none(), "{:?}", back.damage);
             prop_assert_eq!(back.messages.len(), report.messages);
+        }
+    }
+}
+
+/// One message of each topic of the recording: frame, camera_info, pose, drive, lamp, grid.
+fn one_per_topic() -> &'static [LogMessage] {
+    static MESSAGES: OnceLock<Vec<LogMessage>> = OnceLock::new();
+    MESSAGES.get_or_init(|| {
+        let log = read_log_bytes("corpus.mcap", corpus()).unwrap();
+        let mut seen = std::collections::BTreeMap::new();
+        for m in log.messages {
+            seen.entry(m.topic.clone()).or_insert(m);
+        }
+        seen.into_values().collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 1024,
+        max_shrink_iters: 256,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn damaged_messages_decode_to_an_error_naming_them(
+        which in any::<Index>(),
+        mutations in prop::collection::vec(mutation(), 1..=3),
+    ) {
+        let all = one_per_topic();
+        prop_assert!(all.len() >= 6, "{} topics", all.len());
+        let mut m = all[which.index(all.len())].clone();
+        for mutation in &mutations {
+            // Lengths are record lengths: on a message they are just bytes overwritten.
+            if !matches!(mutation, Mutation::Length(..)) {
+                apply(&mut m.data, mutation);
+            }
+        }
+        if let Err(e) = m.decode() {
+            prop_assert!(e.to_string().contains(&m.topic), "{}", e);
+        }
+        if let Err(e) = m.frame() {
+            prop_assert!(e.to_string().contains(&m.topic), "{}", e);
         }
     }
 }
