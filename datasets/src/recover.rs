@@ -130,8 +130,10 @@ pub fn recover_bytes<W: Write + Seek>(
             detail,
         });
     }
+    // The output has no name here: `recover` puts the file's on these errors.
+    let unnamed = format!("the recovery of {name}");
     let write = |e: mcap::McapError| DatasetError::Write {
-        path: String::new(),
+        path: unnamed.clone(),
         detail: e.to_string(),
     };
     let mut writer = mcap::WriteOptions::new()
@@ -180,7 +182,7 @@ pub fn recover_bytes<W: Write + Seek>(
         .into_inner()
         .flush()
         .map_err(|e| DatasetError::Write {
-            path: String::new(),
+            path: unnamed.clone(),
             detail: e.to_string(),
         })?;
     let skipped: Vec<String> = scan
