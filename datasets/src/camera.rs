@@ -170,6 +170,11 @@ pub(crate) fn camera_model(
             (None, Some(x), Some(y)) => ((x, y), CameraSource::ChannelMetadata),
             _ => (settings.default_centre_m, CameraSource::Default),
         };
+    if !(centre_x_m.is_finite() && centre_y_m.is_finite()) {
+        return Err(fail(format!(
+            "a footprint centre of ({centre_x_m}, {centre_y_m}) m"
+        )));
+    }
     let model = CameraModel {
         width: size.0,
         height: size.1,
