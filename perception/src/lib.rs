@@ -33,7 +33,7 @@ pub use learned::{
 };
 pub use levels::{Level, LevelThresholds};
 pub use overlay::{contact_sheet, mask_frame, render_overlay, SheetRow};
-pub use raster::{read_frame, write_png};
+pub use raster::{read_frame, write_png, MAX_IMAGE_PIXELS};
 pub use rocks::{rock_ground_positions, FeatureLevels, PixelBox, RockDetection, RockFeatures};
 pub use segmenter::{RockSegmenter, Segmentation, TrainingSamples};
 pub use superpixel::Superpixels;
