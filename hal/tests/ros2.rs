@@ -1,6 +1,6 @@
 //! The ROS 2 backend against its device side in one process, over DDS on an isolated domain:
-//! frames and poses arrive checked, malformed messages never reach the caller, the watchdog
-//! stops a drive whose commands stop.
+//! frames and poses arrive checked, malformed messages never reach the caller and are all
+//! counted (those between captures too), the watchdog stops a drive whose commands stop.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -88,6 +88,79 @@ fn frames_and_poses_arrive_checked_and_malformed_ones_are_refused() {
         other => panic!("expected lost localisation, got {other:?}"),
     }
     assert_eq!(rover.rejected(), 3);
+}
+
+#[test]
+fn every_malformed_frame_between_captures_is_counted() {
+    let cfg = Ros2Config {
+        // A domain no other test here uses.
+        domain_id: 10 + (std::process::id() % 30) as u16,
+        ..config(0)
+    };
+    let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
+    let mut rover = Ros2Rover::connect(cfg.clone()).unwrap();
+    connect(&mut device, &mut rover);
+    assert_eq!(rover.rejected_images(), 0);
+
+    // Twelve malformed frames of four kinds, three times the queue depth: while the executive
+    // drives between two captures (it asks for poses and waits), none is used, but each one
+    // must be checked before the queue pushes it out.
+    let good = hal::ros2::msgs::frame_to_image(&frame(7), Default::default(), "arm_camera");
+    let malformed: Vec<Image> = (0..12)
+        .map(|i| match i % 4 {
+            0 => Image {
+                data: vec![0; 100],
+                ..good.clone()
+            },
+            1 => Image {
+                encoding: "yuv422".into(),
+                ..good.clone()
+            },
+            2 => Image {
+                width: 0,
+                height: 0,
+                step: 0,
+                data: Vec::new(),
+                ..good.clone()
+            },
+            // A header announcing 4 GiB over 100 bytes of data.
+            _ => Image {
+                step: u32::MAX,
+                height: 4,
+                data: vec![0; 100],
+                ..good.clone()
+            },
+        })
+        .collect();
+    assert!(malformed.len() > 2 * cfg.history_depth);
+    let publisher = std::thread::spawn(move || {
+        for img in malformed {
+            device.publish_raw_image(img).unwrap();
+            device.publish_pose(Pose2::new(1.0, 2.0, 0.5), 0.0).unwrap();
+            std::thread::sleep(Duration::from_millis(25));
+        }
+        device
+    });
+    while !publisher.is_finished() {
+        rover.pose().unwrap();
+        rover.wait(0.1).unwrap();
+    }
+    let mut device = publisher.join().unwrap();
+    rover.wait(0.2).unwrap();
+    assert_eq!(rover.rejected_images(), 12);
+    assert_eq!(rover.rejected_poses(), 0);
+
+    // The next capture takes the next good frame; nothing more was refused.
+    let publisher = std::thread::spawn(move || {
+        for _ in 0..20 {
+            device.publish_raw_image(good.clone()).unwrap();
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    });
+    let got = rover.capture().unwrap();
+    assert_eq!(got.data[0], 7);
+    assert_eq!(rover.rejected(), 12);
+    publisher.join().unwrap();
 }
 
 #[test]

@@ -215,6 +215,8 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         "info_gain_nats": log.info_gain(),
         "recognition": recognition(&log, &truth),
         "rejected_messages": rover.rejected(),
+        "rejected_images": rover.rejected_images(),
+        "rejected_poses": rover.rejected_poses(),
         "wall_s": wall_s,
         "recording": recording.as_ref().map(|r| match r {
             Ok(s) => serde_json::json!({"messages": s.messages}),
@@ -272,9 +274,12 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
     let Prepared { mut lab, start, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
     let mut device = Ros2Device::serve(file.ros2.clone(), "continuum_sim_bridge").runtime()?;
     tracing::info!(
-        "serving the simulated Mars Lab (seed {}) on ROS domain {}, rover at {start:?}",
+        "serving the simulated Mars Lab (seed {}) on ROS domain {}, rover at ({:.3} m, {:.3} m) facing {:.3} rad",
         args.seed,
-        file.ros2.domain_id
+        file.ros2.domain_id,
+        start.x_m,
+        start.y_m,
+        start.theta_rad
     );
     let dt = 0.01;
     let started = Instant::now();

@@ -208,6 +208,53 @@ impl Default for Ros2Config {
     }
 }
 
+/// The longest timeout or period of the interface, seconds (a day): longer is a mistake, and a
+/// waiting time must fit in the clock's arithmetic.
+pub const MAX_WAIT_S: f64 = 86_400.0;
+
+/// The deepest topic queue: deeper queues hold stale data, and each slot can hold a frame.
+pub const MAX_HISTORY_DEPTH: usize = 1000;
+
+/// Why `token` (one part of a name between slashes) is not a valid ROS 2 name token.
+fn token_error(token: &str) -> Option<String> {
+    let Some(first) = token.chars().next() else {
+        return Some("it has an empty part (two slashes in a row, or a slash at the end)".into());
+    };
+    if let Some(bad) = token
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
+    {
+        return Some(format!(
+            "character '{}' is not allowed (letters, digits, `_` and `/` only)",
+            bad.escape_debug()
+        ));
+    }
+    if first.is_ascii_digit() {
+        return Some(format!("part `{token}` starts with a digit"));
+    }
+    if token.contains("__") {
+        return Some(format!("part `{token}` holds `__`"));
+    }
+    None
+}
+
+/// Why `name` is not a topic or service name ROS 2 accepts (absolute `/a/b` or relative
+/// `a/b`).
+fn name_error(name: &str) -> Option<String> {
+    let body = name.strip_prefix('/').unwrap_or(name);
+    if body.is_empty() {
+        return Some("it is empty".into());
+    }
+    body.split('/').find_map(token_error)
+}
+
+fn check_topic(key: &str, name: &str) -> Result<(), String> {
+    match name_error(name) {
+        Some(why) => Err(format!("{key}: `{name}` is not a ROS 2 name: {why}")),
+        None => Ok(()),
+    }
+}
+
 impl Ros2Config {
     /// Checks the values; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
@@ -220,35 +267,117 @@ impl Ros2Config {
                 self.namespace
             ));
         }
+        if self.namespace != "/" {
+            check_topic("ros2.namespace", &self.namespace)?;
+        }
+        if let Some(why) = token_error(&self.node_name) {
+            return Err(format!(
+                "ros2.node_name: `{}` is not a ROS 2 node name: {why}",
+                self.node_name
+            ));
+        }
+        let t = &self.topics;
+        for (key, name) in [
+            ("ros2.topics.image", &t.image),
+            ("ros2.topics.pose", &t.pose),
+            ("ros2.topics.cmd_vel", &t.cmd_vel),
+            ("ros2.topics.uv_lamp", &t.uv_lamp),
+        ] {
+            check_topic(key, name)?;
+        }
+        // The belief maps are `<belief_prefix><name>`: the prefix must make a name with one.
+        if let Some(why) = name_error(&format!("{}location_type_0", t.belief_prefix)) {
+            return Err(format!(
+                "ros2.topics.belief_prefix: `{}` followed by a map name is not a ROS 2 name: {why}",
+                t.belief_prefix
+            ));
+        }
         for (key, v) in [
             ("ros2.image_timeout_s", self.image_timeout_s),
             ("ros2.pose_timeout_s", self.pose_timeout_s),
             ("ros2.watchdog_s", self.watchdog_s),
             ("ros2.lamp_timeout_s", self.lamp_timeout_s),
-            (
-                "ros2.camera.ground_sampling_m",
-                self.camera.ground_sampling_m,
-            ),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{key}: {v} is not a positive number"));
+            if !(v.is_finite() && v > 0.0 && v <= MAX_WAIT_S) {
+                return Err(format!(
+                    "{key}: {v} is not a positive number of seconds of at most {MAX_WAIT_S}"
+                ));
             }
         }
-        if !(self.lamp_settle_s.is_finite() && self.lamp_settle_s >= 0.0) {
+        if !(self.camera.ground_sampling_m.is_finite() && self.camera.ground_sampling_m > 0.0) {
             return Err(format!(
-                "ros2.lamp_settle_s: {} is not a non-negative number",
-                self.lamp_settle_s
+                "ros2.camera.ground_sampling_m: {} is not a positive number",
+                self.camera.ground_sampling_m
             ));
         }
-        if !(self.pose_stamp_tolerance_s.is_finite() && self.pose_stamp_tolerance_s >= 0.0) {
-            return Err(format!(
-                "ros2.pose_stamp_tolerance_s: {} is not a non-negative number",
-                self.pose_stamp_tolerance_s
-            ));
+        for (key, v) in [
+            ("ros2.lamp_settle_s", self.lamp_settle_s),
+            ("ros2.pose_stamp_tolerance_s", self.pose_stamp_tolerance_s),
+        ] {
+            if !(v.is_finite() && (0.0..=MAX_WAIT_S).contains(&v)) {
+                return Err(format!(
+                    "{key}: {v} is not a non-negative number of seconds of at most {MAX_WAIT_S}"
+                ));
+            }
         }
-        if self.history_depth == 0 {
-            return Err("ros2.history_depth: must be at least 1".to_string());
+        if self.history_depth == 0 || self.history_depth > MAX_HISTORY_DEPTH {
+            return Err(format!(
+                "ros2.history_depth: {} is not between 1 and {MAX_HISTORY_DEPTH}",
+                self.history_depth
+            ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_that_ros2_refuses_are_refused_in_a_sentence_naming_the_key() {
+        let mut c = Ros2Config::default();
+        c.topics.image = "/a b//c".into();
+        let err = c.validate().unwrap_err();
+        assert_eq!(
+            err,
+            "ros2.topics.image: `/a b//c` is not a ROS 2 name: character ' ' is not allowed \
+             (letters, digits, `_` and `/` only)"
+        );
+        c.topics.image = "/arm//image".into();
+        let err = c.validate().unwrap_err();
+        assert!(err.contains("an empty part"), "{err}");
+        c.topics.image = "/arm/2d".into();
+        assert!(c.validate().unwrap_err().contains("starts with a digit"));
+        c.topics.image = "camera/image_raw".into();
+        assert_eq!(c.validate(), Ok(()));
+        c.topics.belief_prefix = "/belief//".into();
+        let err = c.validate().unwrap_err();
+        assert!(
+            err.starts_with("ros2.topics.belief_prefix: `/belief//`"),
+            "{err}"
+        );
+        let mut c = Ros2Config::default();
+        c.node_name = "rover-1".into();
+        assert!(c.validate().unwrap_err().starts_with("ros2.node_name"));
+    }
+
+    #[test]
+    fn waits_beyond_a_day_and_huge_queues_are_refused() {
+        let mut c = Ros2Config::default();
+        c.image_timeout_s = 1e300;
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .starts_with("ros2.image_timeout_s"));
+        let mut c = Ros2Config::default();
+        c.pose_stamp_tolerance_s = f64::INFINITY;
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .starts_with("ros2.pose_stamp_tolerance_s"));
+        let mut c = Ros2Config::default();
+        c.history_depth = 1 << 40;
+        assert!(c.validate().unwrap_err().starts_with("ros2.history_depth"));
     }
 }

@@ -14,6 +14,7 @@ use super::msgs::{
     frame_to_image, msg_to_twist, pose2_to_pose, Bool, Header, Image, Odometry, PoseStamped,
     PoseWithCovariance, SetBoolRequest, SetBoolResponse, Time, Twist,
 };
+use super::tally::Tally;
 
 enum PosePub {
     Stamped(Publisher<PoseStamped>),
@@ -36,7 +37,7 @@ pub struct DeviceCommands {
     /// The lamp state last switched to, if a lamp command arrived (already applied through
     /// [`Ros2Device::poll_with`]'s switch; over a service, only switches that succeeded).
     pub uv_on: Option<bool>,
-    /// Commands refused (non-finite twists).
+    /// Commands refused (undecodable or non-finite twists, undecodable lamp switches).
     pub rejected: usize,
 }
 
@@ -48,12 +49,14 @@ pub struct Ros2Device {
     uv: LampInput,
     image: Publisher<Image>,
     pose: PosePub,
+    refused_twists: Tally,
+    refused_lamp: Tally,
 }
 
-fn lost(what: &str, e: impl std::fmt::Debug) -> HalError {
+fn lost(what: &str, e: impl std::fmt::Display) -> HalError {
     HalError::Disconnected {
         what: what.to_string(),
-        detail: format!("{e:?}"),
+        detail: e.to_string(),
     }
 }
 
@@ -83,6 +86,8 @@ impl Ros2Device {
             }
         };
         Ok(Self {
+            refused_twists: Tally::new(&t.cmd_vel, "refused"),
+            refused_lamp: Tally::new(&t.uv_lamp, "refused"),
             config,
             _link: link,
             cmd_vel,
@@ -106,19 +111,17 @@ impl Ros2Device {
         mut switch_lamp: impl FnMut(bool) -> Result<(), String>,
     ) -> DeviceCommands {
         let mut out = DeviceCommands::default();
+        let refused_before = self.refused_twists.count() + self.refused_lamp.count();
         let topics = &self.config.topics;
-        for m in drain(&self.cmd_vel, &topics.cmd_vel) {
+        for m in drain(&self.cmd_vel, &mut self.refused_twists) {
             match msg_to_twist(&m) {
                 Ok(t) => out.twist = Some(t),
-                Err(e) => {
-                    out.rejected += 1;
-                    tracing::error!("{}: rejected: {e}", topics.cmd_vel);
-                }
+                Err(e) => self.refused_twists.record(e),
             }
         }
         match &self.uv {
             LampInput::Topic(sub) => {
-                for m in drain(sub, &topics.uv_lamp) {
+                for m in drain(sub, &mut self.refused_lamp) {
                     if let Err(why) = switch_lamp(m.data) {
                         tracing::warn!("{}: the lamp did not switch: {why}", topics.uv_lamp);
                     }
@@ -144,20 +147,19 @@ impl Ros2Device {
                             out.uv_on = Some(request.data);
                         }
                         if let Err(e) = server.send_response(id, reply) {
-                            tracing::error!("{}: the answer was not sent: {e:?}", topics.uv_lamp);
+                            tracing::error!("{}: the answer was not sent: {e}", topics.uv_lamp);
                         }
                     }
                     Ok(None) => break,
                     Err(e) => {
-                        tracing::error!(
-                            "{}: a request that does not deserialise: {e:?}",
-                            topics.uv_lamp
-                        );
+                        self.refused_lamp
+                            .record(format!("a request that does not deserialise ({e})"));
                         break;
                     }
                 }
             },
         }
+        out.rejected = self.refused_twists.count() + self.refused_lamp.count() - refused_before;
         out
     }
 

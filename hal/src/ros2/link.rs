@@ -1,9 +1,10 @@
 //! The DDS participant and node both sides of the interface share, and typed topics on it.
 
+use ros2_client::names::NameError;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
     Client, Context, ContextOptions, Message, MessageTypeName, Name, Node, NodeName, NodeOptions,
-    Publisher, QosProfile, Server, ServiceTypeName, Subscription,
+    Publisher, QosProfile, ReadError, Server, ServiceTypeName, Subscription,
 };
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -11,12 +12,25 @@ use serde::Serialize;
 use crate::error::HalError;
 
 use super::config::Ros2Config;
+use super::tally::Tally;
 
 fn disconnected(what: &str, detail: impl std::fmt::Display) -> HalError {
     HalError::Disconnected {
         what: what.to_string(),
         detail: detail.to_string(),
     }
+}
+
+/// A name refused by ros2-client, in a sentence (its own text is debug-like).
+fn name_refused(namespace: &str, base: &str, e: &NameError) -> String {
+    let why = match e {
+        NameError::Empty => "the name is empty".to_string(),
+        NameError::BadChar(c) => format!("character '{}' is not allowed", c.escape_debug()),
+        NameError::BadSlash(..) => {
+            "a slash is misplaced (two in a row, or one at the end)".to_string()
+        }
+    };
+    format!("`{namespace}` + `{base}` is not a ROS 2 name: {why}")
 }
 
 /// One ROS 2 node on one domain.
@@ -44,12 +58,16 @@ impl Link {
             .validate()
             .map_err(|e| disconnected("ros2 configuration", e))?;
         let context = Context::with_options(ContextOptions::new().domain_id(config.domain_id))
-            .map_err(|e| disconnected("ros2 context", format!("{e:?}")))?;
-        let name = NodeName::new(&config.namespace, node_name)
-            .map_err(|e| disconnected("ros2 node name", format!("{e:?}")))?;
+            .map_err(|e| disconnected("ros2 context", e))?;
+        let name = NodeName::new(&config.namespace, node_name).map_err(|e| {
+            disconnected(
+                "ros2 node name",
+                name_refused(&config.namespace, node_name, &e),
+            )
+        })?;
         let node = context
             .new_node(name, NodeOptions::new().enable_rosout(false))
-            .map_err(|e| disconnected("ros2 node", format!("{e:?}")))?;
+            .map_err(|e| disconnected("ros2 node", e))?;
         Ok(Self {
             _context: context,
             node,
@@ -76,15 +94,15 @@ impl Link {
         reliable: bool,
     ) -> Result<ros2_client::dds::rustdds::Topic, HalError> {
         let (ns, base) = split(topic);
-        let name = Name::new(&ns, &base)
-            .map_err(|e| disconnected(topic, format!("not a topic name: {e:?}")))?;
+        let name =
+            Name::new(&ns, &base).map_err(|e| disconnected(topic, name_refused(&ns, &base, &e)))?;
         self.node
             .create_topic(
                 &name,
                 MessageTypeName::new(package, type_name),
                 &self.qos(reliable),
             )
-            .map_err(|e| disconnected(topic, format!("{e:?}")))
+            .map_err(|e| disconnected(topic, e))
     }
 
     /// A publisher; `command` topics use the configured reliability, sensor streams best effort.
@@ -99,7 +117,7 @@ impl Link {
         let qos = self.qos(reliable);
         self.node
             .create_publisher(&t, Some(qos))
-            .map_err(|e| disconnected(topic, format!("{e:?}")))
+            .map_err(|e| disconnected(topic, e))
     }
 
     /// A subscription (see [`Link::publisher`] for the reliability).
@@ -114,7 +132,7 @@ impl Link {
         let qos = self.qos(reliable);
         self.node
             .create_subscription(&t, Some(qos))
-            .map_err(|e| disconnected(topic, format!("{e:?}")))
+            .map_err(|e| disconnected(topic, e))
     }
 }
 
@@ -133,8 +151,8 @@ impl Link {
         ) -> Result<T, ros2_client::CreateError>,
     ) -> Result<T, HalError> {
         let (ns, base) = split(name);
-        let service = Name::new(&ns, &base)
-            .map_err(|e| disconnected(name, format!("not a service name: {e:?}")))?;
+        let service =
+            Name::new(&ns, &base).map_err(|e| disconnected(name, name_refused(&ns, &base, &e)))?;
         let qos = self.qos(true);
         create(
             &mut self.node,
@@ -142,7 +160,7 @@ impl Link {
             &ServiceTypeName::new(package, type_name),
             qos,
         )
-        .map_err(|e| disconnected(name, format!("{e:?}")))
+        .map_err(|e| disconnected(name, e))
     }
 
     /// A service client.
@@ -181,15 +199,23 @@ pub(crate) mod types {
     pub(crate) const OCCUPANCY_GRID: (&str, &str) = ("nav_msgs", "OccupancyGrid");
 }
 
-/// Takes every queued message, logging (and dropping) the ones that fail to deserialise.
-pub(crate) fn drain<M: DeserializeOwned + 'static>(sub: &Subscription<M>, what: &str) -> Vec<M> {
+/// Takes every queued message; those that do not deserialise (malformed on the wire) are
+/// refused: counted and logged in `refused`. The reader moves past a sample that fails to
+/// deserialise, so the messages after it are still taken.
+pub(crate) fn drain<M: DeserializeOwned + 'static>(
+    sub: &Subscription<M>,
+    refused: &mut Tally,
+) -> Vec<M> {
     let mut out = Vec::new();
     loop {
         match sub.take() {
             Ok(Some((m, _))) => out.push(m),
             Ok(None) => break,
+            Err(ReadError::Deserialization { reason }) => {
+                refused.record(format!("a message that does not deserialise ({reason})"));
+            }
             Err(e) => {
-                tracing::error!("{what}: a message that does not deserialise was dropped: {e:?}");
+                tracing::error!("{}: reading failed: {e}", refused.topic());
                 break;
             }
         }

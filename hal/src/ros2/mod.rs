@@ -19,6 +19,7 @@ mod device;
 mod link;
 pub mod msgs;
 mod rover;
+mod tally;
 
 pub use config::{
     LampInterface, PoseStamp, PoseType, Ros2Camera, Ros2Config, Ros2Topics, ServiceMapping,

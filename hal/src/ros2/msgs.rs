@@ -265,25 +265,33 @@ fn invalid(what: &str, detail: String) -> HalError {
     }
 }
 
-/// A received image as a frame stamped `stamp_s`: the encoding must be `rgb8`, `bgr8` or
-/// `mono8`, the data exactly `step * height` bytes, no more than `max_bytes`, and `step` at
-/// least a row (row padding is removed).
-pub fn image_to_frame(img: &Image, stamp_s: f64, max_bytes: usize) -> Result<Frame, HalError> {
+/// Checks a received image's header against its data without decoding it: a known encoding
+/// (`rgb8`, `bgr8` or `mono8`), a non-empty size, data of exactly `step * height` bytes and no
+/// more than `max_bytes`, and `step` at least a row. On success, the encoding.
+pub fn check_image(img: &Image, max_bytes: usize) -> Result<PixelEncoding, HalError> {
     let what = "arm camera image";
     let encoding = PixelEncoding::from_ros_name(&img.encoding)
         .ok_or_else(|| invalid(what, format!("unknown encoding `{}`", img.encoding)))?;
-    let row = img.width as usize * encoding.channels();
-    let expected = img.step as usize * img.height as usize;
-    if img.data.len() > max_bytes || expected > max_bytes {
+    if img.width == 0 || img.height == 0 {
+        return Err(invalid(
+            what,
+            format!("empty image of {} x {} pixels", img.width, img.height),
+        ));
+    }
+    // In u64: a 32-bit host must not wrap a header that lies about its size.
+    let row = u64::from(img.width) * encoding.channels() as u64;
+    let expected = u64::from(img.step) * u64::from(img.height);
+    let limit = max_bytes as u64;
+    if img.data.len() as u64 > limit || expected > limit {
         return Err(invalid(
             what,
             format!(
                 "{} bytes is over the limit of {max_bytes}",
-                img.data.len().max(expected)
+                (img.data.len() as u64).max(expected)
             ),
         ));
     }
-    if img.data.len() != expected {
+    if img.data.len() as u64 != expected {
         return Err(invalid(
             what,
             format!(
@@ -294,12 +302,20 @@ pub fn image_to_frame(img: &Image, stamp_s: f64, max_bytes: usize) -> Result<Fra
             ),
         ));
     }
-    if (img.step as usize) < row {
+    if u64::from(img.step) < row {
         return Err(invalid(
             what,
             format!("step {} is shorter than a row of {row} bytes", img.step),
         ));
     }
+    Ok(encoding)
+}
+
+/// A received image as a frame stamped `stamp_s`, once [`check_image`] accepts it (row padding
+/// is removed).
+pub fn image_to_frame(img: &Image, stamp_s: f64, max_bytes: usize) -> Result<Frame, HalError> {
+    let encoding = check_image(img, max_bytes)?;
+    let row = img.width as usize * encoding.channels();
     let data = if img.step as usize == row {
         img.data.clone()
     } else {
@@ -341,7 +357,11 @@ pub fn pose_to_pose2(pose: &Pose) -> Result<Pose2, HalError> {
     {
         return Err(invalid(
             "localisation",
-            format!("non-finite or degenerate pose {pose:?}"),
+            format!(
+                "a pose that is not finite or whose orientation is not a rotation: position \
+                 ({}, {}, {}), quaternion (x {}, y {}, z {}, w {})",
+                p.x, p.y, p.z, q.x, q.y, q.z, q.w
+            ),
         ));
     }
     let (x, y, z, w) = (q.x / norm, q.y / norm, q.z / norm, q.w / norm);
@@ -387,7 +407,13 @@ pub fn twist_to_msg(t: Twist2) -> Twist {
 pub fn msg_to_twist(t: &Twist) -> Result<Twist2, HalError> {
     let v = [t.linear.x, t.linear.y, t.angular.z];
     if !v.iter().all(|x| x.is_finite()) {
-        return Err(invalid("drive command", format!("non-finite twist {t:?}")));
+        return Err(invalid(
+            "drive command",
+            format!(
+                "a twist that is not finite: linear ({}, {}) m/s, angular {} rad/s",
+                v[0], v[1], v[2]
+            ),
+        ));
     }
     Ok(Twist2 {
         vx_mps: v[0],

@@ -1,6 +1,8 @@
 //! [`Ros2Rover`]: the `hal` traits on ROS 2 topics, for the physical rover (or `simrover`
 //! served over ROS 2). Sensor data arrive on subscriptions and are validated before they reach
-//! the executive; commands are published. A watchdog thread stops the drive when commands stop
+//! the executive: every message taken is checked, including the frames that arrive between
+//! captures (which are not used), and each malformed one is counted and logged (rate-limited,
+//! see [`Tally`]). Commands are published. A watchdog thread stops the drive when commands stop
 //! coming while the rover moves (the executive stopped or erred), and every lost localisation
 //! and the rover's drop stop it too.
 
@@ -19,9 +21,15 @@ use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
 use super::config::{LampInterface, PoseStamp, PoseType, Ros2Config};
 use super::link::{drain, types, Link};
 use super::msgs::{
-    image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry, PoseStamped,
-    SetBoolRequest, SetBoolResponse, Time, Twist,
+    check_image, image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry,
+    PoseStamped, SetBoolRequest, SetBoolResponse, Time, Twist,
 };
+use super::tally::Tally;
+
+/// The longest sleep of [`Clock::wait`] between two looks at the subscriptions: with the
+/// default queue depth of 4, a camera at 5 Hz fills its queue in 0.8 s, and a message pushed out
+/// of a full queue is lost before it can be checked.
+const POLL_PERIOD: Duration = Duration::from_millis(20);
 
 /// The age of a pose stamped `stamp` (wall-clock seconds since the UNIX epoch) at wall time
 /// `now_s`: a stamp up to `tolerance_s` in the future is age zero; a zero stamp, one further in
@@ -87,12 +95,14 @@ pub struct Ros2Rover {
     drive: Arc<Mutex<DriveState>>,
     stop_watchdog: Arc<AtomicBool>,
     watchdog: Option<JoinHandle<()>>,
-    /// Messages refused since the start (malformed images or poses, poses in another frame).
-    rejected: usize,
+    /// Images refused since the start (undecodable, or a header that disagrees with the data).
+    refused_images: Tally,
+    /// Poses refused since the start (undecodable, non-finite, in another frame).
+    refused_poses: Tally,
     /// Poses refused because their `header.frame_id` was not `topics.pose_frame_id`.
     frame_mismatches: usize,
     /// Poses whose header stamp was not trusted (`pose_stamp = "header"`): aged from arrival.
-    stamp_fallbacks: usize,
+    stamp_fallbacks: Tally,
 }
 
 impl Ros2Rover {
@@ -164,42 +174,64 @@ impl Ros2Rover {
             drive,
             stop_watchdog,
             watchdog: Some(watchdog),
-            rejected: 0,
+            refused_images: Tally::new(&t.image, "refused"),
+            refused_poses: Tally::new(&t.pose, "refused"),
             frame_mismatches: 0,
-            stamp_fallbacks: 0,
+            stamp_fallbacks: Tally::new(&t.pose, "aged from its arrival"),
         })
     }
 
-    /// Waits until a pose and a frame have arrived (discovery over DDS takes a few seconds), up
-    /// to `timeout_s`.
+    /// Waits until a valid pose and a valid frame have arrived (discovery over DDS takes a few
+    /// seconds), up to `timeout_s` (a finite number of seconds; anything else waits not at
+    /// all). When only malformed frames came, the error says so, with the latest reason.
     pub fn wait_until_ready(&mut self, timeout_s: f64) -> Result<(), HalError> {
-        let deadline = Instant::now() + Duration::from_secs_f64(timeout_s.max(0.0));
-        let what = self.config.topics.image.clone();
+        let wait = Duration::try_from_secs_f64(timeout_s).unwrap_or(Duration::ZERO);
+        let start = Instant::now();
+        let deadline = start.checked_add(wait).unwrap_or(start);
         let mut seen_image = false;
         loop {
             self.refresh_pose();
-            seen_image |= !drain(&self.image, &what).is_empty();
+            seen_image |= !self.take_images().is_empty();
             if seen_image && self.latest_pose.is_some() {
                 return Ok(());
             }
             if Instant::now() >= deadline {
-                let missing = if self.latest_pose.is_none() {
-                    self.config.topics.pose.clone()
+                let (what, refused) = if self.latest_pose.is_none() {
+                    (self.config.topics.pose.clone(), &self.refused_poses)
                 } else {
-                    what
+                    (self.config.topics.image.clone(), &self.refused_images)
                 };
-                return Err(HalError::Timeout {
-                    what: missing,
-                    after_s: timeout_s,
+                return Err(match refused.last_reason() {
+                    Some(why) => HalError::InvalidData {
+                        what,
+                        detail: format!(
+                            "no valid message within {timeout_s} s; {} refused, the latest: {why}",
+                            refused.count()
+                        ),
+                    },
+                    None => HalError::Timeout {
+                        what,
+                        after_s: timeout_s,
+                    },
                 });
             }
             std::thread::sleep(Duration::from_millis(10));
         }
     }
 
-    /// Messages refused so far (malformed images, non-finite poses, poses in another frame).
+    /// Messages refused so far (malformed images, malformed poses, poses in another frame).
     pub fn rejected(&self) -> usize {
-        self.rejected
+        self.refused_images.count() + self.refused_poses.count()
+    }
+
+    /// Images refused so far: undecodable, or whose header disagrees with their data.
+    pub fn rejected_images(&self) -> usize {
+        self.refused_images.count()
+    }
+
+    /// Poses refused so far: undecodable, non-finite, degenerate or in another frame.
+    pub fn rejected_poses(&self) -> usize {
+        self.refused_poses.count()
     }
 
     /// Poses refused so far because their frame was not `topics.pose_frame_id`.
@@ -210,7 +242,7 @@ impl Ros2Rover {
     /// Poses so far whose header stamp was not trusted and were aged from their arrival
     /// instead (`pose_stamp = "header"`).
     pub fn stamp_fallbacks(&self) -> usize {
-        self.stamp_fallbacks
+        self.stamp_fallbacks.count()
     }
 
     /// Publishes one belief map (`nav_msgs/msg/OccupancyGrid`) on `<belief_prefix><name>`.
@@ -229,7 +261,7 @@ impl Ros2Rover {
             .publish(grid)
             .map_err(|e| HalError::Disconnected {
                 what: format!("belief map {name}"),
-                detail: format!("{e:?}"),
+                detail: e.to_string(),
             })
     }
 
@@ -243,18 +275,38 @@ impl Ros2Rover {
             .publish(twist_to_msg(twist))
             .map_err(|e| HalError::Disconnected {
                 what: self.config.topics.cmd_vel.clone(),
-                detail: format!("{e:?}"),
+                detail: e.to_string(),
             })
     }
 
+    /// Takes the queued frames and checks each one's header against its data (no decoding);
+    /// malformed ones are refused. The well-formed ones, oldest first.
+    fn take_images(&mut self) -> Vec<Image> {
+        let mut valid = Vec::new();
+        for img in drain(&self.image, &mut self.refused_images) {
+            match check_image(&img, self.config.max_image_bytes) {
+                Ok(_) => valid.push(img),
+                Err(e) => self.refused_images.record(e),
+            }
+        }
+        valid
+    }
+
+    /// Takes every queued message: the poses (the latest valid one is kept) and the frames
+    /// between captures (checked, counted when malformed, and dropped).
+    fn poll(&mut self) {
+        self.refresh_pose();
+        let _between_captures = self.take_images();
+    }
+
+    /// Takes the queued poses: valid ones update the latest pose, the others are refused.
     fn refresh_pose(&mut self) {
-        let what = self.config.topics.pose.clone();
         let poses: Vec<_> = match &self.pose_sub {
-            PoseSub::Stamped(s) => drain(s, &what)
+            PoseSub::Stamped(s) => drain(s, &mut self.refused_poses)
                 .into_iter()
                 .map(|m| (m.header, m.pose))
                 .collect(),
-            PoseSub::Odometry(s) => drain(s, &what)
+            PoseSub::Odometry(s) => drain(s, &mut self.refused_poses)
                 .into_iter()
                 .map(|m| (m.header, m.pose.pose))
                 .collect(),
@@ -262,20 +314,17 @@ impl Ros2Rover {
         let frame = &self.config.topics.pose_frame_id;
         for (header, p) in poses {
             if !frame.is_empty() && header.frame_id != *frame {
-                self.rejected += 1;
                 self.frame_mismatches += 1;
-                tracing::error!(
-                    "{what}: rejected: a pose in frame `{}`, not `{frame}` ({} so far)",
-                    header.frame_id,
-                    self.frame_mismatches
-                );
+                self.refused_poses.record(format!(
+                    "a pose in frame `{}`, not `{frame}`",
+                    header.frame_id
+                ));
                 continue;
             }
             let pose = match pose_to_pose2(&p) {
                 Ok(pose) => pose,
                 Err(e) => {
-                    self.rejected += 1;
-                    tracing::error!("{what}: rejected: {e}");
+                    self.refused_poses.record(e);
                     continue;
                 }
             };
@@ -296,11 +345,7 @@ impl Ros2Rover {
                     match aged {
                         Ok(at) => at,
                         Err(why) => {
-                            self.stamp_fallbacks += 1;
-                            tracing::warn!(
-                                "{what}: {why}: aged from its arrival instead ({} so far)",
-                                self.stamp_fallbacks
-                            );
+                            self.stamp_fallbacks.record(why);
                             arrived
                         }
                     }
@@ -314,29 +359,26 @@ impl Ros2Rover {
 impl ArmCamera for Ros2Rover {
     fn capture(&mut self) -> Result<Frame, HalError> {
         // Frames already queued were taken before this request (before the lamp switched or the
-        // rover stopped): the capture is the first frame that arrives after it.
-        let what = self.config.topics.image.clone();
-        let _stale = drain(&self.image, &what);
+        // rover stopped): the capture is the first frame that arrives after it. The stale ones
+        // are still checked, so that a malformed one is counted.
+        let _stale = self.take_images();
         let deadline = Instant::now() + Duration::from_secs_f64(self.config.image_timeout_s);
         let settle = Duration::from_secs_f64(self.config.lamp_settle_s);
         while Instant::now() < deadline {
             let settled = self.lamp_switched.is_none_or(|t| t.elapsed() >= settle);
-            for img in drain(&self.image, &what) {
+            for img in self.take_images() {
                 if !settled {
                     continue;
                 }
                 match image_to_frame(&img, self.now_s(), self.config.max_image_bytes) {
                     Ok(frame) => return Ok(frame),
-                    Err(e) => {
-                        self.rejected += 1;
-                        tracing::error!("{what}: rejected: {e}");
-                    }
+                    Err(e) => self.refused_images.record(e),
                 }
             }
             std::thread::sleep(Duration::from_millis(2));
         }
         Err(HalError::Timeout {
-            what,
+            what: self.config.topics.image.clone(),
             after_s: self.config.image_timeout_s,
         })
     }
@@ -352,9 +394,9 @@ impl UvLamp for Ros2Rover {
     fn set_uv(&mut self, on: bool) -> Result<(), HalError> {
         self.lamp_switched = Some(Instant::now());
         let name = &self.config.topics.uv_lamp;
-        let lost = |e: &dyn std::fmt::Debug| HalError::Disconnected {
+        let lost = |e: &dyn std::fmt::Display| HalError::Disconnected {
             what: name.clone(),
-            detail: format!("{e:?}"),
+            detail: e.to_string(),
         };
         let client = match &self.uv {
             LampSwitch::Topic(publisher) => {
@@ -394,7 +436,7 @@ impl UvLamp for Ros2Rover {
                     Ok(Some(_)) => {}
                     Ok(None) => break,
                     Err(e) => {
-                        tracing::error!("{name}: an answer that does not deserialise: {e:?}");
+                        tracing::error!("{name}: an answer that does not deserialise: {e}");
                         break;
                     }
                 }
@@ -437,7 +479,10 @@ impl OmniDrive for Ros2Rover {
             let _ = self.publish_twist(Twist2::default());
             return Err(HalError::InvalidCommand {
                 what: "drive".into(),
-                detail: format!("non-finite twist {twist:?}"),
+                detail: format!(
+                    "a twist that is not finite: vx {} m/s, vy {} m/s, wz {} rad/s",
+                    twist.vx_mps, twist.vy_mps, twist.wz_radps
+                ),
             });
         }
         self.publish_twist(twist)
@@ -450,7 +495,7 @@ impl OmniDrive for Ros2Rover {
 
 impl Localization for Ros2Rover {
     fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
-        self.refresh_pose();
+        self.poll();
         let deadline = Instant::now() + Duration::from_secs_f64(self.config.pose_timeout_s);
         loop {
             if let Some((pose, at)) = self.latest_pose {
@@ -468,7 +513,7 @@ impl Localization for Ros2Rover {
                 });
             }
             std::thread::sleep(Duration::from_millis(2));
-            self.refresh_pose();
+            self.poll();
         }
     }
 }
@@ -478,15 +523,33 @@ impl Clock for Ros2Rover {
         self.start.elapsed().as_secs_f64()
     }
 
+    /// Sleeps `dt_s`, looking at the subscriptions every [`POLL_PERIOD`] meanwhile, so that
+    /// no message is pushed out of a full queue unchecked.
     fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
-        if !(dt_s.is_finite() && dt_s >= 0.0) {
+        let Some(total) = (dt_s >= 0.0)
+            .then(|| Duration::try_from_secs_f64(dt_s).ok())
+            .flatten()
+        else {
             return Err(HalError::InvalidCommand {
                 what: "clock".into(),
                 detail: format!("cannot wait {dt_s} s"),
             });
+        };
+        let now = Instant::now();
+        let Some(until) = now.checked_add(total) else {
+            return Err(HalError::InvalidCommand {
+                what: "clock".into(),
+                detail: format!("cannot wait {dt_s} s"),
+            });
+        };
+        loop {
+            self.poll();
+            let left = until.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(());
+            }
+            std::thread::sleep(left.min(POLL_PERIOD));
         }
-        std::thread::sleep(Duration::from_secs_f64(dt_s));
-        Ok(())
     }
 }
 
