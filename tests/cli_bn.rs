@@ -101,18 +101,21 @@ fn bad_input_exits_with_two_and_names_the_problem() {
     assert_eq!(code, 2);
     assert!(err.contains("VARIABLE=VALUE"), "{err}");
 
-    // Two observations of one variable contradict or repeat each other: refused, not "last wins".
+    // Two different states of one variable contradict each other: refused, not "last wins".
     let (code, _, err) = continuum(&[
         "bn",
         "query",
         MARS,
         "--evidence",
-        "U=low",
+        "L=desert",
         "--evidence",
-        "U=high",
+        "L=volcanic",
     ]);
     assert_eq!(code, 2);
-    assert!(err.contains("`U` is given more than once"), "{err}");
+    assert!(
+        err.contains("--evidence L=volcanic: `L` is already observed as `desert`"),
+        "{err}"
+    );
     let (code, _, err) = continuum(&[
         "bn",
         "query",
@@ -192,4 +195,97 @@ fn rows_summing_to_one_within_tolerance_are_renormalised_with_one_warning() {
     let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
     let a = doc["posteriors"]["A"]["a"].as_f64().unwrap();
     assert!((a - 1.0 / 3.0).abs() < 1e-15, "{a}");
+}
+
+#[test]
+fn the_same_observation_twice_is_taken_once() {
+    let once = continuum(&["bn", "query", MARS, "-e", "U=high", "--json"]);
+    let twice = continuum(&[
+        "bn", "query", MARS, "-e", "U=high", "-e", "U = high", "--json",
+    ]);
+    assert_eq!(once.0, 0, "{}", once.2);
+    assert_eq!(twice.0, 0, "{}", twice.2);
+    let posteriors = |out: &str| {
+        let doc: serde_json::Value = serde_json::from_str(out).unwrap();
+        doc["posteriors"].clone()
+    };
+    assert_eq!(posteriors(&once.1), posteriors(&twice.1));
+}
+
+#[test]
+fn contradictions_in_a_network_file_are_refused_with_file_and_line() {
+    let head = "variable A { type discrete [ 2 ] { x, y }; }\n";
+    let cases = [
+        (
+            "two_tables.bif",
+            format!("{head}probability ( A ) {{\n  table 0.5, 0.5;\n  table 0.1, 0.9;\n}}\n"),
+            "two_tables.bif:4: node `A`: second `table` line (first on line 3)",
+        ),
+        (
+            "two_types.bif",
+            "variable A {\n  type discrete [ 2 ] { x, y };\n  type discrete [ 3 ] { x, y, z };\n}\n\
+             probability ( A ) { table 0.2, 0.3, 0.5; }\n"
+                .to_string(),
+            "two_types.bif:3: node `A`: second `type` declaration (first on line 2)",
+        ),
+    ];
+    for (name, text, message) in cases {
+        let path = temp_file(name, &text);
+        for command in ["check", "query"] {
+            let (code, _, err) = continuum(&["bn", command, path.to_str().unwrap()]);
+            assert_eq!(code, 2, "{name} {command}: {err}");
+            assert!(err.contains(message), "{name} {command}: {err}");
+        }
+    }
+}
+
+#[test]
+fn a_byte_order_mark_at_the_start_of_a_network_file_is_skipped() {
+    let text = std::fs::read_to_string(MARS).unwrap();
+    let path = temp_file("bom.bif", &format!("\u{feff}{text}"));
+    let (code, out, err) = continuum(&["bn", "check", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (_, plain, _) = continuum(&["bn", "check", MARS]);
+    // The same summary, but for the file name.
+    assert_eq!(
+        out.replace(path.to_str().unwrap(), "FILE"),
+        plain.replace(MARS, "FILE")
+    );
+}
+
+/// A child of `parents` binary parents: its table has 2^(parents + 1) entries.
+fn wide_cpt(parents: usize) -> String {
+    let mut text = String::from("network wide {}\n");
+    for i in 0..=parents {
+        text.push_str(&format!(
+            "variable P{i} {{ type discrete [ 2 ] {{ a, b }}; }}\n"
+        ));
+    }
+    let names: Vec<String> = (1..=parents).map(|i| format!("P{i}")).collect();
+    text.push_str(&format!(
+        "probability ( P0 | {} ) {{ default 0.5, 0.5; }}\n",
+        names.join(", ")
+    ));
+    for name in &names {
+        text.push_str(&format!("probability ( {name} ) {{ table 0.5, 0.5; }}\n"));
+    }
+    text
+}
+
+#[test]
+fn regression_tables_of_2_pow_65_and_2_pow_41_entries_exit_with_two() {
+    // The first panicked with "capacity overflow" (`bn query`), the second aborted on a 16 TiB
+    // allocation (`bn check` and `bn query`).
+    for (parents, entries) in [(64, "more than 2^64"), (40, "2199023255552")] {
+        let path = temp_file(&format!("wide{parents}.bif"), &wide_cpt(parents));
+        for command in ["check", "query"] {
+            let (code, _, err) = continuum(&["bn", command, path.to_str().unwrap()]);
+            assert_eq!(code, 2, "{parents} parents, {command}: {err}");
+            assert!(
+                err.contains(&format!("wide{parents}.bif:{}", parents + 3))
+                    && err.contains(&format!("table of {entries} entries")),
+                "{err}"
+            );
+        }
+    }
 }

@@ -24,7 +24,8 @@ pub enum BnCommand {
 pub struct QueryArgs {
     /// The network, a BIF file.
     file: PathBuf,
-    /// Hard evidence `VARIABLE=STATE`; repeat for several variables.
+    /// Hard evidence `VARIABLE=STATE`; repeat for several variables (one state per variable:
+    /// the same observation twice is taken once, two different states are refused).
     #[arg(long = "evidence", short = 'e', value_name = "X=x")]
     evidence: Vec<String>,
     /// Soft (likelihood) evidence `VARIABLE=p0,p1,...`, one value per state; repeatable.
@@ -163,21 +164,23 @@ fn query(args: &QueryArgs) -> Result<(), Failure> {
     let net = load(&args.file)?;
     let source = args.file.display().to_string();
     let mut evidence = Evidence::new();
-    let mut given: Vec<String> = Vec::new();
-    let mut once = |flag: &str, var: &str, text: &str| -> Result<(), Failure> {
-        let name = var.trim().to_string();
-        if given.contains(&name) {
-            return Err(anyhow!(
-                "{flag} {text}: evidence on `{name}` is given more than once (give each variable one observation)"
-            ))
-            .input();
-        }
-        given.push(name);
-        Ok(())
-    };
+    // Each variable's evidence as given: (variable, `Some(state)` for an observation, `None`
+    // for a likelihood).
+    let mut given: Vec<(String, Option<String>)> = Vec::new();
     for e in &args.evidence {
         let (var, state) = split_assignment(e)?;
-        once("--evidence", var, e)?;
+        match given.iter().find(|(v, _)| v == var) {
+            // The same observation again: it tells nothing new.
+            Some((_, Some(s))) if s == state => continue,
+            Some((_, Some(s))) => {
+                return Err(anyhow!(
+                    "--evidence {e}: `{var}` is already observed as `{s}`; one variable cannot be in two states"
+                ))
+                .input();
+            }
+            Some((_, None)) | None => {}
+        }
+        given.push((var.to_string(), Some(state.to_string())));
         evidence
             .observe(&net, var, state)
             .with_context(|| format!("--evidence {e} for {source}"))
@@ -185,7 +188,13 @@ fn query(args: &QueryArgs) -> Result<(), Failure> {
     }
     for s in &args.soft {
         let (var, values) = split_assignment(s)?;
-        once("--soft", var, s)?;
+        if given.iter().any(|(v, _)| v == var) {
+            return Err(anyhow!(
+                "--soft {s}: evidence on `{var}` is given more than once (give each variable one observation or one likelihood)"
+            ))
+            .input();
+        }
+        given.push((var.to_string(), None));
         let values: Vec<f64> = values
             .split(',')
             .map(|v| {

@@ -50,6 +50,10 @@ pub enum BifErrorKind {
     /// A `/*` comment is never closed.
     #[error("comment opened here is never closed")]
     UnterminatedComment,
+    /// A name or number holding a control character or an invisible one (a byte-order mark or
+    /// a zero-width space in the middle of the file), shown escaped.
+    #[error("`{0}` holds an invisible or control character (shown escaped)")]
+    InvisibleCharacter(String),
     /// A quoted string is never closed.
     #[error("string opened here is never closed")]
     UnterminatedString,
@@ -60,6 +64,20 @@ pub enum BifErrorKind {
     #[error("variable declared twice (first on line {first_line})")]
     DuplicateVariable {
         /// Line of the first declaration.
+        first_line: usize,
+    },
+    /// A second `type` line in one `variable` block.
+    #[error("second `type` declaration (first on line {first_line})")]
+    DuplicateType {
+        /// Line of the first `type` line.
+        first_line: usize,
+    },
+    /// A second `table` or `default` line in one `probability` block.
+    #[error("second `{entry}` line (first on line {first_line})")]
+    DuplicateEntry {
+        /// `table` or `default`.
+        entry: &'static str,
+        /// Line of the first one.
         first_line: usize,
     },
     /// A variable without a `type discrete` line.

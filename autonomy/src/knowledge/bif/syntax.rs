@@ -2,7 +2,9 @@
 //!
 //! Accepts the dialects written by the bnlearn repository, pgmpy and aGrUM/pyAgrum: numbers
 //! separated by commas or whitespace, `table`, `default` and row entries, `property` lines,
-//! quoted or bare network names, and `//` and `/* */` comments.
+//! quoted or bare network names, and `//` and `/* */` comments. A UTF-8 byte-order mark at the
+//! start (as some Windows editors write) is skipped; invisible characters elsewhere are shown
+//! escaped in errors.
 
 use crate::knowledge::error::{BifError, BifErrorKind, SourceSpot};
 
@@ -51,6 +53,26 @@ pub(crate) struct ProbabilityDecl {
     pub properties: Vec<String>,
 }
 
+impl ProbabilityDecl {
+    /// Refuses a second `table` or `default` line (`entry`) at `line`: two would contradict
+    /// each other or repeat, and neither is what the author meant to happen silently.
+    fn check_single(&self, entry: &'static str, line: usize, source: &str) -> Result<(), BifError> {
+        let first = self.entries.iter().find_map(|e| match (e, entry) {
+            (Entry::Table { line, .. }, "table") | (Entry::Default { line, .. }, "default") => {
+                Some(*line)
+            }
+            _ => None,
+        });
+        match first {
+            Some(first_line) => Err(BifError {
+                spot: spot(source, line, Some(&self.child)),
+                kind: BifErrorKind::DuplicateEntry { entry, first_line },
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
 /// A whole BIF file before validation.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub(crate) struct Document {
@@ -70,11 +92,43 @@ enum Tok {
     Punct(char),
 }
 
+/// Control characters other than white space, and the invisible formatting ones (byte-order
+/// mark, zero-width spaces and joiners, direction marks), which a name must not hold: two names
+/// that print alike must be the same name.
+fn is_invisible(c: char) -> bool {
+    (c.is_control() && !c.is_whitespace())
+        || matches!(c, '\u{200B}'..='\u{200F}' | '\u{2060}'..='\u{2064}' | '\u{FEFF}')
+}
+
+/// `text` with its invisible characters escaped, so that an error shows what the file holds.
+fn visible(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if is_invisible(c) {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// Refuses a word or quoted string that holds an invisible character.
+fn check_visible(text: &str, line: usize, source: &str) -> Result<(), BifError> {
+    if text.chars().any(is_invisible) {
+        return Err(BifError {
+            spot: spot(source, line, None),
+            kind: BifErrorKind::InvisibleCharacter(visible(text)),
+        });
+    }
+    Ok(())
+}
+
 impl Tok {
     fn describe(&self) -> String {
         match self {
-            Tok::Word(w) => format!("`{w}`"),
-            Tok::Quoted(q) => format!("\"{q}\""),
+            Tok::Word(w) => format!("`{}`", visible(w)),
+            Tok::Quoted(q) => format!("\"{}\"", visible(q)),
             Tok::Property(_) => "a property line".to_string(),
             Tok::Punct(c) => format!("`{c}`"),
         }
@@ -144,6 +198,7 @@ fn lex(text: &str, source: &str) -> Result<Vec<(Tok, usize)>, BifError> {
                 i += 1;
             }
             i += 1;
+            check_visible(&s, start_line, source)?;
             toks.push((Tok::Quoted(s), start_line));
         } else if PUNCT.contains(&c) {
             toks.push((Tok::Punct(c), line));
@@ -172,6 +227,7 @@ fn lex(text: &str, source: &str) -> Result<Vec<(Tok, usize)>, BifError> {
                 let body: String = chars[body_start..i].iter().collect();
                 toks.push((Tok::Property(body.trim().to_string()), start_line));
             } else {
+                check_visible(&word, line, source)?;
                 toks.push((Tok::Word(word), line));
             }
         }
@@ -309,6 +365,12 @@ impl<'a> Parser<'a> {
                 }
                 Some(Tok::Word(w)) if w == "type" => {
                     let type_line = self.line();
+                    if let Some((_, _, first_line)) = decl.states {
+                        return Err(BifError {
+                            spot: spot(self.source, type_line, node),
+                            kind: BifErrorKind::DuplicateType { first_line },
+                        });
+                    }
                     self.pos += 1;
                     let ty = self.word("a variable type", node)?;
                     if ty != "discrete" {
@@ -385,6 +447,7 @@ impl<'a> Parser<'a> {
                     self.punct(';', node)?;
                 }
                 Some(Tok::Word(w)) if w == "table" => {
+                    decl.check_single("table", entry_line, self.source)?;
                     self.pos += 1;
                     let values = self.numbers(node)?;
                     decl.entries.push(Entry::Table {
@@ -393,6 +456,7 @@ impl<'a> Parser<'a> {
                     });
                 }
                 Some(Tok::Word(w)) if w == "default" => {
+                    decl.check_single("default", entry_line, self.source)?;
                     self.pos += 1;
                     let values = self.numbers(node)?;
                     decl.entries.push(Entry::Default {
@@ -455,6 +519,7 @@ impl<'a> Parser<'a> {
 
 /// Parses BIF text into an unvalidated document. `source` names the text in errors.
 pub(crate) fn parse_document(text: &str, source: &str) -> Result<Document, BifError> {
+    let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
     let toks = lex(text, source)?;
     let last_line = toks.last().map(|(_, l)| *l).unwrap_or(1);
     let mut parser = Parser {
