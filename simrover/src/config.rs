@@ -91,6 +91,7 @@ pub struct ObstacleConfig {
     /// Number of large (untraversable) rocks placed at random.
     pub large_rocks: usize,
     /// Range of a large rock's radius, metres.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub large_rock_radius_m: [f64; 2],
     /// Smallest gap between a large rock and any other obstacle or wall, metres.
     pub clearance_m: f64,
@@ -155,10 +156,13 @@ impl Default for RegionConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct FeatureThresholds {
     /// Circularity `4 pi A / P^2` of the rock's outline (1 for a disc).
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub circularity: [f64; 2],
     /// Area of the rock's outline, square metres.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub size_m2: [f64; 2],
     /// Brightness: Rec. 601 luma of the rock's albedo, 0 to 1 (bare ground is about 0.48).
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub colour: [f64; 2],
 }
 
@@ -187,10 +191,13 @@ pub struct RockConfig {
     /// Level thresholds of the features.
     pub thresholds: FeatureThresholds,
     /// The ranges each level is drawn from: circularity.
+    #[serde(deserialize_with = "crate::arrays::exact_rows")]
     pub circularity_ranges: [[f64; 2]; 3],
     /// The ranges each level is drawn from: area, square metres.
+    #[serde(deserialize_with = "crate::arrays::exact_rows")]
     pub size_ranges_m2: [[f64; 2]; 3],
     /// The ranges each level is drawn from: brightness.
+    #[serde(deserialize_with = "crate::arrays::exact_rows")]
     pub colour_ranges: [[f64; 2]; 3],
 }
 
@@ -214,12 +221,16 @@ impl Default for RockConfig {
 #[serde(deny_unknown_fields)]
 pub struct KindModel {
     /// P(circularity = low, medium, high).
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub circularity: [f64; 3],
     /// P(size = low, medium, high).
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub size: [f64; 3],
     /// P(colour = low, medium, high).
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub colour: [f64; 3],
     /// Hue of the rock: RGB multipliers, rescaled so that their luma is 1.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub tint: [f64; 3],
     /// Amplitude of the rock's surface grain (relative albedo variation).
     pub grain: f64,
@@ -341,8 +352,10 @@ pub struct LocationModel {
     /// The mix of rock kinds.
     pub rock_kinds: KindWeights,
     /// P(powder = low, medium, high): the network's `B` given `L`.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub powder: [f64; 3],
     /// Albedo of bare ground, RGB in 0..1.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub ground_rgb: [f64; 3],
 }
 
@@ -409,6 +422,7 @@ pub struct PowderConfig {
     /// Edge of a powder patch, metres.
     pub patch_m: f64,
     /// The range of the quantity (0..1) each level is drawn from.
+    #[serde(deserialize_with = "crate::arrays::exact_rows")]
     pub quantity_ranges: [[f64; 2]; 3],
     /// Fraction of the ground covered by powder grains at quantity 1.
     pub max_coverage: f64,
@@ -462,8 +476,10 @@ pub struct SlipConfig {
     /// Whether slip is simulated at all.
     pub enabled: bool,
     /// Range of the factor applied to the commanded planar velocity.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub scale: [f64; 2],
     /// Range of the factor applied to the commanded yaw rate.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub yaw_scale: [f64; 2],
     /// Standard deviation of the sideways drift, as a fraction of the planar speed.
     pub drift_std: f64,
@@ -570,8 +586,10 @@ pub struct UvConfig {
     /// Share of the normal illumination left with the lamp on.
     pub ambient: f64,
     /// The lamp's own light on the ground, RGB added per unit albedo.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub lamp_rgb: [f64; 3],
     /// Emission of a glowing powder grain, RGB in 0..1.
+    #[serde(deserialize_with = "crate::arrays::exact")]
     pub glow_rgb: [f64; 3],
 }
 

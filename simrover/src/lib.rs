@@ -12,6 +12,7 @@
 //! the robot is given) and [`MarsLab::last_frame_truth`] per frame. `continuum sim snapshot`
 //! draws it all.
 
+mod arrays;
 mod config;
 mod error;
 mod geom;

@@ -60,3 +60,27 @@ fn a_missing_file_is_an_io_error() {
     let err = SimConfig::from_file(Path::new("/nonexistent/lab.toml")).unwrap_err();
     assert!(matches!(err, SimError::Io { .. }), "{err}");
 }
+
+#[test]
+fn an_array_of_the_wrong_length_is_an_error_not_silently_cut() {
+    // TOML's own reader would take the first two values of the three.
+    let err = SimConfig::from_toml_str(
+        "[obstacles]\nlarge_rock_radius_m = [0.05, 0.08, 0.3]\n",
+        "lab.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("lab.toml")
+            && err.contains("large_rock_radius_m")
+            && err.contains("invalid length 3"),
+        "{err}"
+    );
+    let err = SimConfig::from_toml_str("[uv]\nlamp_rgb = [0.1, 0.2]\n", "lab.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("lamp_rgb") && err.contains("3 numbers"),
+        "{err}"
+    );
+}

@@ -4,9 +4,14 @@
 //! used for inference, and evidence updates it by the conjugate rule
 //! `alpha[t][w] += P(T = t, W = w | evidence)`.
 
-use crate::knowledge::error::QueryError;
+use crate::knowledge::error::{BifError, QueryError};
 use crate::knowledge::inference::Evidence;
 use crate::knowledge::network::{BayesNet, VarId};
+
+/// The largest hyper-parameter a row may start with. A prior that strong is certainty (a
+/// reading adds at most 1), and bounding it keeps every row's sum finite: a row of `1e308`s sums
+/// to infinity and its expectation to NaN.
+pub const MAX_HYPER_PARAMETER: f64 = 1e9;
 
 /// Why a set of Dirichlet hyper-parameters is not acceptable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -16,6 +21,19 @@ pub enum DirichletError {
         "Dirichlet hyper-parameter {value} at row {row}, state {state} must be positive and finite"
     )]
     NonPositive {
+        /// The row (parent configuration).
+        row: usize,
+        /// The child state.
+        state: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// An entry above [`MAX_HYPER_PARAMETER`].
+    #[error(
+        "Dirichlet hyper-parameter {value} at row {row}, state {state} is above the limit of {limit}",
+        limit = MAX_HYPER_PARAMETER
+    )]
+    AboveLimit {
         /// The row (parent configuration).
         row: usize,
         /// The child state.
@@ -45,6 +63,9 @@ pub enum DirichletError {
     /// The learned node has more than one parent.
     #[error("Dirichlet rows are supported for a node with exactly one parent")]
     ParentCount,
+    /// The expectation could not be set as the node's table.
+    #[error("the learned table was refused: {0}")]
+    Table(#[from] BifError),
 }
 
 /// Dirichlet hyper-parameters for every row of one CPT.
@@ -76,6 +97,13 @@ impl DirichletCpt {
                 value: alpha[i],
             });
         }
+        if let Some(i) = alpha.iter().position(|a| *a > MAX_HYPER_PARAMETER) {
+            return Err(DirichletError::AboveLimit {
+                row: i / card,
+                state: i % card,
+                value: alpha[i],
+            });
+        }
         Ok(Self { rows, card, alpha })
     }
 
@@ -89,6 +117,13 @@ impl DirichletCpt {
         }
         if let Some(i) = alpha.iter().position(|a| !a.is_finite() || *a <= 0.0) {
             return Err(DirichletError::NonPositive {
+                row,
+                state: i,
+                value: alpha[i],
+            });
+        }
+        if let Some(i) = alpha.iter().position(|a| *a > MAX_HYPER_PARAMETER) {
+            return Err(DirichletError::AboveLimit {
                 row,
                 state: i,
                 value: alpha[i],
@@ -165,11 +200,7 @@ impl DirichletCpt {
         };
         let parent = *parent;
         let expected = self.expectation();
-        net.set_table(child, expected)
-            .map_err(|_| DirichletError::Arity {
-                expected: net.cpt(child).table.len(),
-                found: self.alpha.len(),
-            })?;
+        net.set_table(child, expected)?;
         let joint = net.joint_posterior(&[parent, child], evidence)?;
         self.update(&joint.values)?;
         Ok(joint.values)

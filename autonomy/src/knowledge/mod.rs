@@ -19,7 +19,7 @@ mod network;
 mod template;
 
 pub use bif::write_bif;
-pub use dirichlet::{DirichletCpt, DirichletError};
+pub use dirichlet::{DirichletCpt, DirichletError, MAX_HYPER_PARAMETER};
 pub use error::{BifError, BifErrorKind, QueryError, SourceSpot};
 pub use factor::{MAX_TABLE_ENTRIES, MAX_TREE_ENTRIES};
 pub use inference::{Evidence, JointPosterior};

@@ -8,6 +8,18 @@ use super::rooms::WorldKind;
 use crate::belief::KernelConfig;
 use crate::plan::{ImctsConfig, MctsConfig};
 
+/// The most location cells of a map (1024 x 1024): the belief, the world and every planner's
+/// simulator hold arrays per cell.
+pub const MAX_LOCATION_CELLS: usize = 1 << 20;
+
+/// The most rock cells of a map (location cells times `rock_cells_per_cell` squared, 2^28): the
+/// world and the beliefs hold a bit per rock cell, several times over (32 MiB each).
+pub const MAX_ROCK_CELLS: usize = 1 << 28;
+
+/// The farthest the camera footprint reaches, in rock cells (its width, depth and near edge):
+/// footprints are precomputed over every rock cell within that reach.
+pub const MAX_FOOTPRINT_ROCK_CELLS: usize = 1024;
+
 /// The world, the sensors, the belief kernel and the planners of the Mars study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -113,6 +125,16 @@ impl MarsConfig {
         if self.rows() == 0 || self.rows() > 4096 {
             return bad("grid_rows", "must be between 1 and 4096");
         }
+        if self.cells() > MAX_LOCATION_CELLS {
+            return Err(ConfigError {
+                key: "grid_cells",
+                reason: format!(
+                    "{} x {} location cells are more than the limit of {MAX_LOCATION_CELLS}",
+                    self.grid_cells,
+                    self.rows()
+                ),
+            });
+        }
         if self.region_cells == 0 || self.region_cells > self.grid_cells.max(self.rows()) {
             return bad("region_cells", "must be between 1 and the map size");
         }
@@ -125,17 +147,42 @@ impl MarsConfig {
         if self.rock_cells_per_cell == 0 || self.rock_cells_per_cell > 64 {
             return bad("rock_cells_per_cell", "must be between 1 and 64");
         }
+        // Within the bounds above, the product cannot overflow.
+        let rock_cells = self.cells() * self.rock_cells_per_cell.pow(2);
+        if rock_cells > MAX_ROCK_CELLS {
+            return Err(ConfigError {
+                key: "rock_cells_per_cell",
+                reason: format!(
+                    "{} per side over {} location cells make {rock_cells} rock cells, more than \
+                     the limit of {MAX_ROCK_CELLS}",
+                    self.rock_cells_per_cell,
+                    self.cells()
+                ),
+            });
+        }
         if !(0.0..=1.0).contains(&self.rock_density) {
             return bad("rock_density", "must be a probability in [0, 1]");
         }
-        if self.camera_width_rock_cells == 0 || self.camera_depth_rock_cells == 0 {
-            return bad("camera_width_rock_cells", "the footprint must not be empty");
+        for (key, v) in [
+            ("camera_width_rock_cells", self.camera_width_rock_cells),
+            ("camera_depth_rock_cells", self.camera_depth_rock_cells),
+        ] {
+            if v == 0 || v > MAX_FOOTPRINT_ROCK_CELLS {
+                return bad(key, "must be between 1 and 1024 rock cells");
+            }
         }
-        if !(self.camera_near_rock_cells.is_finite() && self.camera_near_rock_cells >= 0.0) {
-            return bad("camera_near_rock_cells", "must be finite and non-negative");
+        if !(self.camera_near_rock_cells.is_finite()
+            && (0.0..=MAX_FOOTPRINT_ROCK_CELLS as f64).contains(&self.camera_near_rock_cells))
+        {
+            return bad(
+                "camera_near_rock_cells",
+                "must be between 0 and 1024 rock cells",
+            );
         }
-        if self.camera_cost == 0 || self.uv_cost == 0 {
-            return bad("camera_cost", "sensor costs must be positive");
+        for (key, cost) in [("camera_cost", self.camera_cost), ("uv_cost", self.uv_cost)] {
+            if cost == 0 {
+                return bad(key, "must be positive");
+            }
         }
         crate::plan::check_planners(self.greedy_samples, &self.mcts, &self.imcts)
             .map_err(|(key, reason)| ConfigError { key, reason })?;
@@ -162,6 +209,50 @@ mod tests {
         for bad in [f64::NAN, -1.0, 0.0, f64::INFINITY, 1e20] {
             c.mcts.time_limit_s = Some(bad);
             assert_eq!(c.validate().unwrap_err().key, "mcts.time_limit_s", "{bad}");
+        }
+    }
+
+    type Change = Box<dyn Fn(&mut MarsConfig)>;
+
+    #[test]
+    fn each_bad_value_is_named_by_its_own_key() {
+        let cases: Vec<(&str, Change)> = vec![
+            // These used to report `camera_cost` and `camera_width_rock_cells`.
+            ("uv_cost", Box::new(|c| c.uv_cost = 0)),
+            ("camera_cost", Box::new(|c| c.camera_cost = 0)),
+            (
+                "camera_depth_rock_cells",
+                Box::new(|c| c.camera_depth_rock_cells = 0),
+            ),
+            // 4096 x 4096 cells of 64 x 64 rock cells aborted on an 8 GiB allocation, and a
+            // footprint of 10^9 rock cells never finished precomputing.
+            (
+                "grid_cells",
+                Box::new(|c| {
+                    c.grid_cells = 4096;
+                    c.grid_rows = Some(4096);
+                }),
+            ),
+            (
+                "rock_cells_per_cell",
+                Box::new(|c| {
+                    c.grid_cells = 1024;
+                    c.rock_cells_per_cell = 64;
+                }),
+            ),
+            (
+                "camera_width_rock_cells",
+                Box::new(|c| c.camera_width_rock_cells = 1_000_000_000),
+            ),
+            (
+                "camera_near_rock_cells",
+                Box::new(|c| c.camera_near_rock_cells = 1e300),
+            ),
+        ];
+        for (key, change) in cases {
+            let mut c = MarsConfig::default();
+            change(&mut c);
+            assert_eq!(c.validate().unwrap_err().key, key);
         }
     }
 }

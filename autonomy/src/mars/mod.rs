@@ -16,7 +16,9 @@ mod rooms;
 mod world;
 
 pub use belief::MarsBelief;
-pub use config::{ConfigError, MarsConfig};
+pub use config::{
+    ConfigError, MarsConfig, MAX_FOOTPRINT_ROCK_CELLS, MAX_LOCATION_CELLS, MAX_ROCK_CELLS,
+};
 pub use domain::{MarsDomain, MarsSetting, MarsSim};
 pub use estimate::{MarsSketch, CAMERA_CLASS, UV_CLASS};
 pub use experiment::{

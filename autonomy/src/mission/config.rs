@@ -155,8 +155,11 @@ impl MissionConfig {
                 reason,
             })
         };
-        if self.budget == 0 || self.budget > 100_000 {
-            return bad("budget", format!("{} is outside 1..=100000", self.budget));
+        if self.budget == 0 || self.budget > crate::plan::MAX_BUDGET {
+            return bad(
+                "budget",
+                format!("{} is outside 1..={}", self.budget, crate::plan::MAX_BUDGET),
+            );
         }
         for (key, cost) in [("camera_cost", self.camera_cost), ("uv_cost", self.uv_cost)] {
             if cost == 0 {

@@ -144,8 +144,42 @@ impl MissionSetup {
                 format!("gives {side} rock cells per location cell (1 to 64 allowed)"),
             );
         }
-        if !(arena_m.0 > 0.0 && arena_m.1 > 0.0) {
-            return bad("arena", format!("{arena_m:?} m is not a positive size"));
+        if !(arena_m.0.is_finite() && arena_m.1.is_finite() && arena_m.0 > 0.0 && arena_m.1 > 0.0) {
+            return bad(
+                "arena",
+                format!("{} x {} m is not a positive size", arena_m.0, arena_m.1),
+            );
+        }
+        // The lattice the study builds, checked here so that the error names the mission's keys
+        // rather than the study's.
+        let (gx, gy) = (
+            (arena_m.0 / config.cell_size_m).ceil(),
+            (arena_m.1 / config.cell_size_m).ceil(),
+        );
+        let cells = gx * gy;
+        if gx > 4096.0 || gy > 4096.0 || cells > crate::mars::MAX_LOCATION_CELLS as f64 {
+            return bad(
+                "cell_size_m",
+                format!(
+                    "{} m over the {} x {} m arena makes {gx} x {gy} location cells, more than \
+                     the limit of {} (at most 4096 a side)",
+                    config.cell_size_m,
+                    arena_m.0,
+                    arena_m.1,
+                    crate::mars::MAX_LOCATION_CELLS
+                ),
+            );
+        }
+        if cells * side * side > crate::mars::MAX_ROCK_CELLS as f64 {
+            return bad(
+                "rock_cell_m",
+                format!(
+                    "{} m makes {} rock cells over the arena, more than the limit of {}",
+                    config.rock_cell_m,
+                    cells * side * side,
+                    crate::mars::MAX_ROCK_CELLS
+                ),
+            );
         }
         if config.budget == 0 {
             return bad("budget", "must be positive".into());
@@ -153,6 +187,20 @@ impl MissionSetup {
         let rock = config.rock_cell_m;
         let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
         let width_m = f64::from(camera.width) * camera.ground_sampling_m;
+        let reach = (width_m / rock)
+            .max(depth_m / rock)
+            .max((camera.centre_x_m - depth_m / 2.0) / rock);
+        if !(reach <= crate::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
+            return bad(
+                "rock_cell_m",
+                format!(
+                    "the camera's footprint ({width_m} x {depth_m} m, {} m ahead) spans {reach:.0} \
+                     rock cells of {rock} m, more than the limit of {}",
+                    camera.centre_x_m,
+                    crate::mars::MAX_FOOTPRINT_ROCK_CELLS
+                ),
+            );
+        }
         let footprint_rock_cells =
             (width_m / rock).round().max(1.0) * (depth_m / rock).round().max(1.0);
         let rock_density = match config.camera_model.detected_rocks_per_frame {
@@ -635,7 +683,12 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         let drove = drive(rover, setup.world_pose(next), &setup.config);
         timings.drive_s += t.elapsed().as_secs_f64();
         if let Err(e) = drove {
-            break MissionEnd::HalFailure(format!("driving to {next:?}: {e}"));
+            break MissionEnd::HalFailure(format!(
+                "driving to cell ({}, {}) facing {} degrees: {e}",
+                next.x,
+                next.y,
+                u32::from(next.heading) * 45
+            ));
         }
         let cost = setup.setting.cost(action);
         remaining -= cost;

@@ -1,6 +1,7 @@
 //! Settings of the MVP study (paper Sec. VII), with the paper's values as defaults.
 
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::belief::KernelConfig;
 use crate::plan::{ImctsConfig, MctsConfig};
@@ -20,8 +21,10 @@ pub struct MvpConfig {
     /// Probability that the neutron spectrometer reports a wrong water class (0.05).
     pub nss_error: f64,
     /// Start cell `[x, y]` (default the corner `[0, 0]`).
+    #[serde(deserialize_with = "start_cell")]
     pub start: [usize; 2],
     /// Goal cell `[x, y]` (default the opposite corner).
+    #[serde(deserialize_with = "goal_cell")]
     pub goal: Option<[usize; 2]>,
     /// Cost of moving one cell (1).
     pub move_cost: u32,
@@ -74,6 +77,28 @@ impl Default for MvpConfig {
             },
         }
     }
+}
+
+/// A cell `[x, y]` for the key `key`. TOML's deserializer fills a fixed-size array from a
+/// longer one without a word (`goal = [19, 19, 19]` would be read as `[19, 19]`), so the cell is
+/// read as a sequence and its length checked.
+fn cell<'de, D: Deserializer<'de>>(d: D, key: &str) -> Result<[usize; 2], D::Error> {
+    let values = Vec::<usize>::deserialize(d)?;
+    let found = values.len();
+    values.try_into().map_err(|_| {
+        D::Error::invalid_length(
+            found,
+            &format!("`{key}` as a cell [x, y] of two whole numbers").as_str(),
+        )
+    })
+}
+
+fn start_cell<'de, D: Deserializer<'de>>(d: D) -> Result<[usize; 2], D::Error> {
+    cell(d, "start")
+}
+
+fn goal_cell<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[usize; 2]>, D::Error> {
+    cell(d, "goal").map(Some)
 }
 
 /// A setting that cannot work.
@@ -133,8 +158,11 @@ impl MvpConfig {
         if self.nss_cost == 0 {
             return bad("nss_cost", "must be positive");
         }
-        if !(self.alpha0.is_finite() && self.alpha0 > 0.0) {
-            return bad("alpha0", "must be positive");
+        if !(self.alpha0.is_finite()
+            && self.alpha0 > 0.0
+            && self.alpha0 <= crate::knowledge::MAX_HYPER_PARAMETER)
+        {
+            return bad("alpha0", "must be positive and at most 1e9");
         }
         crate::plan::check_planners(self.greedy_samples, &self.mcts, &self.imcts)
             .map_err(|(key, reason)| MvpConfigError { key, reason })?;

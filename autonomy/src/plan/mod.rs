@@ -37,8 +37,19 @@ pub fn derive_seed(seed: u64, parts: &[u64]) -> u64 {
     z
 }
 
+/// The most iterations per decision a search may be asked for (with or without a time limit):
+/// the paper's MCTS uses 50 to 100 and informed MCTS gains nothing past a few hundred
+/// (decision 0008), while a million already takes minutes per decision. Longer searches are
+/// asked for by a time limit.
+pub const MAX_SEARCH_ITERATIONS: usize = 1_000_000;
+
+/// The largest sensing budget of a mission or a study: a mission spends its budget one action
+/// at a time, and 100,000 actions are far more than any map here holds sensible actions for.
+pub const MAX_BUDGET: u32 = 100_000;
+
 /// Checks a search's stopping rule: a time limit, when given, is a positive number of seconds
-/// (at most a day), and without one the iteration count must be positive and at most 10^7.
+/// (at most a day), and without one the iteration count must be positive; the iteration count
+/// is at most [`MAX_SEARCH_ITERATIONS`] either way.
 /// `keys` name the iteration and time-limit settings in errors; on error, the key and why.
 pub(crate) fn check_search_limits(
     iterations: usize,
@@ -60,10 +71,13 @@ pub(crate) fn check_search_limits(
             "must be positive unless a time limit is given".into(),
         ));
     }
-    if iterations > 10_000_000 {
+    if iterations > MAX_SEARCH_ITERATIONS {
         return Err((
             iterations_key,
-            "must be at most 10000000 (use a time limit for longer searches)".into(),
+            format!(
+                "{iterations} is above the limit of {MAX_SEARCH_ITERATIONS} (use a time limit for \
+                 longer searches)"
+            ),
         ));
     }
     Ok(())
