@@ -18,13 +18,14 @@ use autonomy::stats::summary;
 use clap::Args;
 
 use super::experiment::trial_bar;
+use super::values::{budget, count, MAX_JOBS, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 use crate::report::{log_x_lines_png, Panel, Series};
 
 #[derive(Debug, Args)]
 pub struct PlannersArgs {
-    /// Maps per study (the same maps for every planner and limit).
-    #[arg(long, default_value_t = 20)]
+    /// Maps per study, at most 10000 (the same maps for every planner and limit).
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
     maps: usize,
     /// Compute limits per decision, milliseconds, comma-separated.
     #[arg(long, default_value = "1,3,10,30")]
@@ -32,17 +33,17 @@ pub struct PlannersArgs {
     /// Greedy's sample counts per action, comma-separated (its compute).
     #[arg(long, default_value = "5,20,100")]
     greedy_samples: String,
-    /// Budget of the Mars missions.
-    #[arg(long, default_value_t = 100)]
+    /// Budget of the Mars missions (at most 100000).
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true, value_parser = budget)]
     mars_budget: u32,
-    /// Budget of the MVP missions.
-    #[arg(long, default_value_t = 140)]
+    /// Budget of the MVP missions (at most 100000).
+    #[arg(long, default_value_t = 140, allow_negative_numbers = true, value_parser = budget)]
     mvp_budget: u32,
     /// Seed of maps, noise and planners.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
-    /// Worker threads (default: all cores; each decision still runs on one).
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: all cores; each decision still runs on one).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
     jobs: Option<usize>,
     /// Output folder.
     #[arg(long, default_value = "out/experiment-planners")]
@@ -85,12 +86,6 @@ pub fn planners(args: &PlannersArgs) -> Result<(), Failure> {
     let samples = parse_list("--greedy-samples", &args.greedy_samples).input()?;
     if samples.iter().any(|s| s.fract() != 0.0 || *s > 10_000.0) {
         return Err(anyhow!("--greedy-samples: whole numbers of at most 10000")).input();
-    }
-    if args.maps == 0 || args.maps > 10_000 {
-        return Err(anyhow!("--maps must be between 1 and 10000")).input();
-    }
-    if args.mars_budget == 0 || args.mvp_budget == 0 {
-        return Err(anyhow!("budgets must be positive")).input();
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))

@@ -90,9 +90,9 @@ pub struct EvalArgs {
     /// Arena size `X,Y` in metres, for logs that do not store it (ours do).
     #[arg(long, value_name = "X,Y")]
     arena: Option<String>,
-    /// Ground sampling distance of the camera, millimetres per pixel, for logs that do not
-    /// store the camera model (ours do).
-    #[arg(long)]
+    /// Ground sampling distance of the camera, millimetres per pixel (positive, at most 1000),
+    /// for logs that do not store the camera model (ours do).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::values::gsd_mm)]
     gsd_mm: Option<f64>,
     #[command(flatten)]
     topics: TopicArgs,

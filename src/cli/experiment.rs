@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context as _};
-use autonomy::knowledge::{mars_network, mvp_network, BayesNet};
+use autonomy::knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
 use autonomy::mars::{
     run_study, summarize, summary_markdown, MarsConfig, MarsModel, MarsSetting, PolicyKind,
     StudyPlan, TrialRecord, WorldKind,
@@ -17,6 +17,9 @@ use autonomy::mvp::{
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::values::{
+    count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,
+};
 use super::{Failure, InputError as _, RuntimeError as _};
 use crate::report::{box_plot_png, BoxGroup};
 
@@ -40,8 +43,8 @@ pub enum ExperimentCommand {
 
 #[derive(Debug, Args)]
 pub struct MvpArgs {
-    /// Number of random Voronoi maps.
-    #[arg(long, default_value_t = 50)]
+    /// Number of random Voronoi maps (at most 10000).
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
     maps: usize,
     /// Sensing budgets, comma-separated.
     #[arg(long, default_value = "60,80,100,120,140", allow_hyphen_values = true)]
@@ -49,20 +52,21 @@ pub struct MvpArgs {
     /// Policies, comma-separated: greedy, random, lawnmower, mcts, imcts.
     #[arg(long, default_value = "greedy,random,lawnmower,mcts")]
     policies: String,
-    /// MCTS iterations per decision (default 50: MCTS-50).
-    #[arg(long)]
+    /// MCTS iterations per decision (default 50: MCTS-50; at most 1000000).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<0, MAX_SEARCH_ITERATIONS>)]
     iterations: Option<usize>,
     /// Seed of maps, noise and planners.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
     jobs: Option<usize>,
     /// A TOML file of study settings (see `MvpConfig`); unknown keys are errors.
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Experiment 1: the prior belief in each cell's true terrain class, e.g. 0.5.
-    #[arg(long)]
+    /// Experiment 1: the prior belief in each cell's true terrain class, strictly between 0 and
+    /// 1, e.g. 0.5.
+    #[arg(long, allow_negative_numbers = true, value_parser = open_probability)]
     terrain_prior: Option<f64>,
     /// Experiment 2: scientists' Dirichlet prior on one terrain class, `TERRAIN=a1,a2,a3`.
     #[arg(long, value_name = "TERRAIN=a1,a2,a3", allow_hyphen_values = true)]
@@ -74,8 +78,9 @@ pub struct MvpArgs {
 
 #[derive(Debug, Args)]
 pub struct MarsArgs {
-    /// Number of random maps; every policy runs on every map from the same start pose.
-    #[arg(long, default_value_t = 50)]
+    /// Number of random maps (at most 10000); every policy runs on every map from the same
+    /// start pose.
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
     maps: usize,
     /// Sensing budgets, comma-separated.
     #[arg(long, default_value = "50,75,100", allow_hyphen_values = true)]
@@ -83,21 +88,23 @@ pub struct MarsArgs {
     /// Policies, comma-separated: random, fixed, greedy, mcts, imcts.
     #[arg(long, default_value = "random,fixed,greedy,mcts")]
     policies: String,
-    /// MCTS iterations per decision (overrides the configuration).
-    #[arg(long)]
+    /// MCTS iterations per decision, at most 1000000 (overrides the configuration; 0 for none,
+    /// with a time limit).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<0, MAX_SEARCH_ITERATIONS>)]
     iterations: Option<usize>,
-    /// MCTS wall-clock limit per decision in seconds (overrides the configuration).
-    #[arg(long)]
+    /// MCTS wall-clock limit per decision in seconds, at most a day (overrides the
+    /// configuration).
+    #[arg(long, allow_negative_numbers = true, value_parser = seconds)]
     time_limit: Option<f64>,
     /// The world: `open` (the paper's) or `rooms` (ridges with one-cell doors; overrides the
     /// configuration's `world`).
     #[arg(long)]
     world: Option<String>,
     /// Seed of the maps, start poses, observation noise and planners.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
     jobs: Option<usize>,
     /// A TOML file of study settings (see `MarsConfig`); unknown keys are errors.
     #[arg(long)]
@@ -228,8 +235,8 @@ fn parse_budgets(text: &str) -> anyhow::Result<Vec<u32>> {
             let v: i64 = s
                 .parse()
                 .map_err(|_| anyhow!("--budgets: `{s}` is not a whole number"))?;
-            if v <= 0 || v > i64::from(u32::MAX) {
-                bail!("--budgets: {v} is not a positive budget");
+            if v <= 0 || v > i64::from(MAX_BUDGET) {
+                bail!("--budgets: {v} is not a positive budget of at most {MAX_BUDGET}");
             }
             Ok(v as u32)
         })
@@ -273,9 +280,6 @@ pub fn load_config(path: &Path) -> anyhow::Result<MarsConfig> {
 fn mars(args: &MarsArgs) -> Result<(), Failure> {
     let budgets = parse_budgets(&args.budgets).input()?;
     let policies = parse_policies(&args.policies).input()?;
-    if args.maps == 0 {
-        return Err(anyhow!("--maps must be at least 1")).input();
-    }
     let mut config = match &args.config {
         Some(path) => load_config(path).input()?,
         None => MarsConfig::default(),
@@ -284,9 +288,6 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
         config.mcts.iterations = n;
     }
     if let Some(t) = args.time_limit {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(anyhow!("--time-limit must be a positive number of seconds")).input();
-        }
         config.mcts.time_limit_s = Some(t);
     }
     if let Some(name) = &args.world {
@@ -443,8 +444,11 @@ fn parse_dirichlet_prior(text: &str, net: &BayesNet) -> anyhow::Result<(usize, [
             alpha.len()
         )
     })?;
-    if let Some(bad) = alpha.iter().find(|a| !(a.is_finite() && **a > 0.0)) {
-        bail!("--dirichlet-prior: hyper-parameter {bad} must be positive");
+    if let Some(bad) = alpha
+        .iter()
+        .find(|a| !(a.is_finite() && **a > 0.0 && **a <= MAX_HYPER_PARAMETER))
+    {
+        bail!("--dirichlet-prior: hyper-parameter {bad} must be positive and at most {MAX_HYPER_PARAMETER:e}");
     }
     Ok((row, alpha))
 }
@@ -464,9 +468,6 @@ fn load_mvp_config(path: &Path) -> anyhow::Result<MvpConfig> {
 fn mvp(args: &MvpArgs) -> Result<(), Failure> {
     let budgets = parse_budgets(&args.budgets).input()?;
     let policies = parse_mvp_policies(&args.policies).input()?;
-    if args.maps == 0 {
-        return Err(anyhow!("--maps must be at least 1")).input();
-    }
     let mut config = match &args.config {
         Some(path) => load_mvp_config(path).input()?,
         None => MvpConfig::default(),

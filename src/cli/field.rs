@@ -6,7 +6,7 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{anyhow, Context as _};
+use anyhow::Context as _;
 use autonomy::knowledge::mvp_network;
 use autonomy::mvp::{run_field_study, FieldStudyPlan, FieldTrial, MvpPolicyKind};
 use autonomy::stats::{paired_comparison, summary};
@@ -14,26 +14,27 @@ use clap::Args;
 use datasets::{load_field_samples, write_synthetic_field_set, SyntheticFieldSpec, TERRAIN_NAMES};
 
 use super::experiment::{parse_mvp_policies, study_plots, trial_bar, Trial};
+use super::values::{budget, count, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 
 #[derive(Debug, Args)]
 pub struct MvpDataArgs {
     /// The field data set: manifest.csv (image,nss_count,terrain) and its images.
     dir: PathBuf,
-    /// Random 10x10 grids the pairs are redistributed into.
-    #[arg(long, default_value_t = 20)]
+    /// Random 10x10 grids the pairs are redistributed into (2 to 10000).
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count::<2, MAX_RUNS>)]
     maps: usize,
-    /// Budget of every mission.
-    #[arg(long, default_value_t = 40)]
+    /// Budget of every mission (at most 100000).
+    #[arg(long, default_value_t = 40, allow_negative_numbers = true, value_parser = budget)]
     budget: u32,
     /// Cost of a spectrometer reading (the paper uses 2 and 5; a move costs 1).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = budget)]
     nss_cost: u32,
     /// Policies, comma-separated: mcts, lawnmower, greedy, random.
     #[arg(long, default_value = "mcts,lawnmower")]
     policies: String,
     /// Seed of the grids and the planners.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
     /// Output folder.
     #[arg(long, default_value = "out/experiment-mvp-data")]
@@ -45,14 +46,14 @@ pub struct MvpSynthArgs {
     /// Output folder of the set.
     #[arg(long, default_value = "out/mvp-synthetic")]
     out: PathBuf,
-    /// Pairs.
-    #[arg(long, default_value_t = 100)]
+    /// Pairs (at most 10000).
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
     pairs: usize,
     /// Labelled pairs per terrain class.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true, value_parser = count::<0, MAX_RUNS>)]
     labelled: usize,
     /// Seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
 }
 
@@ -113,15 +114,6 @@ fn fmt_matrix(m: &[f64; 9]) -> String {
 /// `experiment mvp-data`.
 pub fn mvp_data(args: &MvpDataArgs) -> Result<(), Failure> {
     let policies = parse_mvp_policies(&args.policies).input()?;
-    if args.maps < 2 {
-        return Err(anyhow!(
-            "--maps must be at least 2 (the comparison is paired)"
-        ))
-        .input();
-    }
-    if args.nss_cost == 0 {
-        return Err(anyhow!("--nss-cost must be positive")).input();
-    }
     let samples = load_field_samples(&args.dir).input()?;
     let net = mvp_network().runtime()?;
     let plan = FieldStudyPlan {

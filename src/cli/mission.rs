@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use simrover::{LocationType, MarsLab, SimConfig};
 
+use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 use crate::report::{box_plot_png, mission_map_png, BoxGroup, MissionPicture};
 
@@ -67,7 +68,7 @@ pub struct MissionArgs {
     #[arg(long, default_value = "imcts")]
     policy: String,
     /// Seed of the lab, the start pose, the sensor noise and the planner.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
     /// A TOML mission file with `[mission]` and `[sim]` tables (defaults are embedded).
     #[arg(long)]
@@ -82,20 +83,20 @@ pub struct MissionArgs {
 
 #[derive(Debug, Args)]
 pub struct MarsLabArgs {
-    /// Trials (random start poses, the same for every policy).
-    #[arg(long, default_value_t = 20)]
+    /// Trials (random start poses, the same for every policy; at most 10000).
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
     trials: usize,
     /// Policies, comma-separated.
     #[arg(long, default_value = "random,greedy,mcts,imcts")]
     policies: String,
     /// Seed of the lab and the trials.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
     /// A TOML mission file with `[mission]` and `[sim]` tables.
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
     jobs: Option<usize>,
     /// Output folder.
     #[arg(long, default_value = "out/experiment-marslab")]
@@ -591,8 +592,8 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
         .map(parse_policy)
         .collect::<anyhow::Result<_>>()
         .input()?;
-    if policies.is_empty() || args.trials == 0 {
-        return Err(anyhow!("give at least one policy and one trial")).input();
+    if policies.is_empty() {
+        return Err(anyhow!("--policies: give at least one policy")).input();
     }
     let file = load(args.config.as_deref()).input()?;
     // Fail on a bad lab or mission before the trials start.

@@ -10,6 +10,7 @@ mod perceive;
 mod ros2;
 mod sim;
 mod train;
+mod values;
 
 use clap::{Parser, Subcommand};
 

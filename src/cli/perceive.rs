@@ -15,6 +15,7 @@ use perception::{
     RockSegmenter, SheetRow, SlicConfig, TrainConfig,
 };
 
+use super::values::{count, gsd_mm, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 
 /// Ground sampling distance of the arm camera by default, millimetres per pixel: a 640-pixel-wide
@@ -55,8 +56,9 @@ pub struct PerceiveArgs {
 /// Settings shared by both forms.
 #[derive(Debug, Args)]
 pub(super) struct CommonArgs {
-    /// Ground sampling distance of the camera, millimetres of ground per pixel.
-    #[arg(long, default_value_t = DEFAULT_GSD_MM)]
+    /// Ground sampling distance of the camera, millimetres of ground per pixel (positive, at
+    /// most 1000).
+    #[arg(long, default_value_t = DEFAULT_GSD_MM, allow_negative_numbers = true, value_parser = gsd_mm)]
     pub(super) gsd_mm: f64,
     /// A TOML file with the keys of `perception::PerceptionConfig` (unknown keys are errors).
     #[arg(long)]
@@ -90,13 +92,13 @@ pub(super) struct TrainArgs {
     pub(super) out: PathBuf,
     /// Folds of the held-out evaluation; frames whose names share their first run of digits
     /// (one sol, one scene) stay in one fold. 0 or 1 skips it.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = count::<0, MAX_RUNS>)]
     pub(super) folds: usize,
-    /// Boosting rounds.
-    #[arg(long, default_value_t = TrainConfig::default().rounds)]
+    /// Boosting rounds, 1 to 5000.
+    #[arg(long, default_value_t = TrainConfig::default().rounds, allow_negative_numbers = true, value_parser = count::<1, 5000>)]
     pub(super) rounds: usize,
-    /// Depth of each tree.
-    #[arg(long, default_value_t = TrainConfig::default().depth)]
+    /// Depth of each tree, 1 to 12.
+    #[arg(long, default_value_t = TrainConfig::default().depth, allow_negative_numbers = true, value_parser = count::<1, 12>)]
     pub(super) depth: usize,
     #[command(flatten)]
     pub(super) common: CommonArgs,
@@ -159,13 +161,6 @@ pub(super) fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failu
             None => "configuration".to_string(),
         })
         .input()?;
-    if !(common.gsd_mm.is_finite() && common.gsd_mm > 0.0) {
-        return Err(anyhow!(
-            "--gsd-mm must be a positive number, not {}",
-            common.gsd_mm
-        ))
-        .input();
-    }
     Ok(config)
 }
 

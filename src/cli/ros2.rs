@@ -20,6 +20,7 @@ use super::mission::{
     end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, step_json,
     MissionFile, Prepared,
 };
+use super::values::{domain_id, rate_hz, seconds};
 use super::{Failure, InputError as _, RuntimeError as _};
 
 /// A rover file: the ROS 2 interface, the mission, and the lab model that gives the a-priori
@@ -93,13 +94,13 @@ pub struct RoverArgs {
     #[arg(long, default_value = "imcts")]
     policy: String,
     /// Seed of the lab model and the planner (as `continuum mission --seed`).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
-    /// The ROS domain id (overrides `ros2.domain_id`).
-    #[arg(long)]
+    /// The ROS domain id, 0 to 232 (overrides `ros2.domain_id`).
+    #[arg(long, allow_negative_numbers = true, value_parser = domain_id)]
     domain_id: Option<u16>,
-    /// How long to wait for the first pose and frame, seconds.
-    #[arg(long, default_value_t = 30.0)]
+    /// How long to wait for the first pose and frame, seconds (at most a day).
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = seconds)]
     connect_timeout: f64,
     /// Output folder.
     #[arg(long, default_value = "out/rover")]
@@ -112,22 +113,22 @@ pub struct RoverArgs {
 #[derive(Debug, Args)]
 pub struct BridgeArgs {
     /// Seed of the lab and the start pose (as `continuum mission --seed`).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
     /// A TOML rover file (its `[ros2]` and `[sim]` tables are used).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// The ROS domain id (overrides `ros2.domain_id`).
-    #[arg(long)]
+    /// The ROS domain id, 0 to 232 (overrides `ros2.domain_id`).
+    #[arg(long, allow_negative_numbers = true, value_parser = domain_id)]
     domain_id: Option<u16>,
-    /// Camera frames published per second.
-    #[arg(long, default_value_t = 5.0)]
+    /// Camera frames published per second (at most 1000).
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true, value_parser = rate_hz)]
     camera_hz: f64,
-    /// Poses published per second.
-    #[arg(long, default_value_t = 50.0)]
+    /// Poses published per second (at most 1000).
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true, value_parser = rate_hz)]
     pose_hz: f64,
-    /// Stop after this many seconds (default: run until killed).
-    #[arg(long)]
+    /// Stop after this many seconds, at most a day (default: run until killed).
+    #[arg(long, allow_negative_numbers = true, value_parser = seconds)]
     duration: Option<f64>,
 }
 
@@ -261,11 +262,6 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
     let mut file = load(args.config.as_deref()).input()?;
     if let Some(d) = args.domain_id {
         file.ros2.domain_id = d;
-    }
-    for (name, hz) in [("--camera-hz", args.camera_hz), ("--pose-hz", args.pose_hz)] {
-        if !(hz.is_finite() && hz > 0.0 && hz <= 1000.0) {
-            return Err(anyhow!("{name} {hz} is not in (0, 1000]")).input();
-        }
     }
     let mission_file = MissionFile {
         mission: file.mission.clone(),

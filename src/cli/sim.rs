@@ -15,6 +15,7 @@ use simrover::{
     ObstacleKind, RockKind, SimConfig, POWDER_COLOUR,
 };
 
+use super::values::{count, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 
 #[derive(Debug, Subcommand)]
@@ -29,11 +30,11 @@ pub enum SimCommand {
 
 #[derive(Debug, Args)]
 pub struct LabelledSetArgs {
-    /// Number of frames.
-    #[arg(long, default_value_t = 20)]
+    /// Number of frames (at most 10000).
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
     frames: usize,
     /// Seed of the lab's layout and of the poses.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
     /// A TOML file with the keys of `simrover::SimConfig` (unknown keys are errors).
     #[arg(long)]
@@ -46,7 +47,7 @@ pub struct LabelledSetArgs {
 #[derive(Debug, Args)]
 pub struct SnapshotArgs {
     /// Seed of the lab's layout, noise and faults.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     seed: u64,
     /// Rover pose `X,Y,THETA` in the world frame (metres, metres, radians); default: the lab's
     /// start pose for the seed.
@@ -192,9 +193,6 @@ const MAX_LABELLED_ROCKS: usize = 255;
 
 fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
     use rand::{Rng as _, SeedableRng as _};
-    if args.frames == 0 {
-        return Err(anyhow!("--frames must be at least 1")).input();
-    }
     let config = match &args.config {
         Some(path) => SimConfig::from_file(path).input()?,
         None => SimConfig::default(),

@@ -11,7 +11,7 @@ use perception::{
 };
 
 use super::perceive::{classify, load_config, with_context, TrainArgs};
-use super::{Failure, InputError as _, RuntimeError as _};
+use super::{Failure, RuntimeError as _};
 
 /// A superpixel is a rock sample when at least this share of its pixels is rock in the mask;
 /// superpixels between `1 - MIXED` and `MIXED` straddle an outline and are left out.
@@ -110,12 +110,6 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
         depth: args.depth,
         ..TrainConfig::default()
     };
-    if !(1..=5000).contains(&args.rounds) || !(1..=12).contains(&args.depth) {
-        return Err(anyhow::anyhow!(
-            "--rounds must be in 1..=5000 and --depth in 1..=12"
-        ))
-        .input();
-    }
     let mut sets = Vec::new();
     let mut segmenters: Vec<RockSegmenter> = Vec::new();
     for dir in &args.dirs {
