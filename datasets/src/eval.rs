@@ -103,7 +103,10 @@ pub fn evaluate(replay: &mut Replay, setup: &MissionSetup) -> EvalReport {
             continue;
         };
         let Some(lattice) = lattice_of(setup, pose) else {
-            step.note = Some(format!("pose {pose:?} is off the map"));
+            step.note = Some(format!(
+                "pose ({:.3} m, {:.3} m) is off the map",
+                pose.x_m, pose.y_m
+            ));
             steps.push(step);
             continue;
         };
