@@ -87,7 +87,7 @@ pub struct EvalArgs {
     /// embedded).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Arena size `X,Y` in metres, for logs that do not store it (ours do).
+    /// Arena size `X,Y` in metres (each at most 1000), for logs that do not store it (ours do).
     #[arg(long, value_name = "X,Y")]
     arena: Option<String>,
     /// Ground sampling distance of the camera, millimetres per pixel (positive, at most 1000),
@@ -197,9 +197,13 @@ fn parse_arena(text: &str) -> anyhow::Result<(f64, f64)> {
         .map(|p| p.trim().parse::<f64>())
         .collect::<Result<_, _>>()
         .map_err(|_| anyhow!("--arena: `{text}` is not X,Y"))?;
+    // The lab's own limit on its arena (`[sim.arena]`).
+    let size = |v: f64| v > 0.0 && v <= 1000.0;
     match parts[..] {
-        [x, y] if x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0 => Ok((x, y)),
-        _ => Err(anyhow!("--arena: `{text}` is not two positive sizes X,Y")),
+        [x, y] if size(x) && size(y) => Ok((x, y)),
+        _ => Err(anyhow!(
+            "--arena: `{text}` is not two positive sizes X,Y of at most 1000 m"
+        )),
     }
 }
 
@@ -226,6 +230,8 @@ fn ground_truth(
 }
 
 fn eval(args: &EvalArgs) -> Result<(), Failure> {
+    // Flags before files: a bad value is refused without reading anything.
+    let arena_flag = args.arena.as_deref().map(parse_arena).transpose().input()?;
     let file = load(args.config.as_deref()).input()?;
     let contents = open(&args.file)?;
     let topics = args.topics.topics();
@@ -240,8 +246,8 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         }
     });
     let mut replay = Replay::from_contents(&contents, &topics, fallback).input()?;
-    let arena = match (&args.arena, replay.arena_m()) {
-        (Some(text), _) => parse_arena(text).input()?,
+    let arena = match (arena_flag, replay.arena_m()) {
+        (Some(a), _) => a,
         (None, Some(a)) => a,
         (None, None) => {
             return Err(anyhow!(
