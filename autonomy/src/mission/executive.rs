@@ -190,7 +190,7 @@ impl MissionSetup {
         let reach = (width_m / rock)
             .max(depth_m / rock)
             .max((camera.centre_x_m - depth_m / 2.0) / rock);
-        if !(reach <= crate::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
+        if !(reach.is_finite() && reach <= crate::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
             return bad(
                 "rock_cell_m",
                 format!(

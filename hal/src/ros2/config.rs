@@ -357,27 +357,35 @@ mod tests {
             err.starts_with("ros2.topics.belief_prefix: `/belief//`"),
             "{err}"
         );
-        let mut c = Ros2Config::default();
-        c.node_name = "rover-1".into();
+        let c = Ros2Config {
+            node_name: "rover-1".into(),
+            ..Ros2Config::default()
+        };
         assert!(c.validate().unwrap_err().starts_with("ros2.node_name"));
     }
 
     #[test]
     fn waits_beyond_a_day_and_huge_queues_are_refused() {
-        let mut c = Ros2Config::default();
-        c.image_timeout_s = 1e300;
+        let c = Ros2Config {
+            image_timeout_s: 1e300,
+            ..Ros2Config::default()
+        };
         assert!(c
             .validate()
             .unwrap_err()
             .starts_with("ros2.image_timeout_s"));
-        let mut c = Ros2Config::default();
-        c.pose_stamp_tolerance_s = f64::INFINITY;
+        let c = Ros2Config {
+            pose_stamp_tolerance_s: f64::INFINITY,
+            ..Ros2Config::default()
+        };
         assert!(c
             .validate()
             .unwrap_err()
             .starts_with("ros2.pose_stamp_tolerance_s"));
-        let mut c = Ros2Config::default();
-        c.history_depth = 1 << 40;
+        let c = Ros2Config {
+            history_depth: 1 << 40,
+            ..Ros2Config::default()
+        };
         assert!(c.validate().unwrap_err().starts_with("ros2.history_depth"));
     }
 }
