@@ -93,11 +93,12 @@ pub struct EvalArgs {
     /// embedded).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Arena size `X,Y` in metres, for logs that do not store it (ours do).
+    /// Arena size `X,Y` in metres (each at most 1000), for logs that do not store it (ours do).
     #[arg(long, value_name = "X,Y")]
     arena: Option<String>,
-    /// Ground sampling distance of the camera, millimetres per pixel (overrides the log's).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Ground sampling distance of the camera, millimetres per pixel (positive, at most 1000;
+    /// overrides the log's).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::values::gsd_mm)]
     gsd_mm: Option<f64>,
     /// The camera's height above the ground, metres: with a calibrated `camera_info` beside the
     /// image topic, the ground sampling is this over its focal length.
@@ -257,8 +258,11 @@ fn parse_pair(flag: &str, text: &str) -> anyhow::Result<(f64, f64)> {
 
 fn parse_arena(text: &str) -> anyhow::Result<(f64, f64)> {
     match parse_pair("--arena", text)? {
-        (x, y) if x > 0.0 && y > 0.0 => Ok((x, y)),
-        _ => Err(anyhow!("--arena: `{text}` is not two positive sizes X,Y")),
+        // The lab's own limit on its arena (`[sim.arena]`).
+        (x, y) if x > 0.0 && y > 0.0 && x <= 1000.0 && y <= 1000.0 => Ok((x, y)),
+        _ => Err(anyhow!(
+            "--arena: `{text}` is not two positive sizes X,Y of at most 1000 m"
+        )),
     }
 }
 
@@ -307,10 +311,12 @@ fn ground_truth(
 }
 
 fn eval(args: &EvalArgs) -> Result<(), Failure> {
+    // Flags before files: a bad value is refused without reading anything.
+    let arena_flag = args.arena.as_deref().map(parse_arena).transpose().input()?;
+    let settings = camera_settings(args).input()?;
     let file = load(args.config.as_deref()).input()?;
     let contents = open(&args.file)?;
     let topics = args.topics.topics();
-    let settings = camera_settings(args).input()?;
     let mut replay = match Replay::from_contents(&contents, &topics, &settings) {
         Err(e @ DatasetError::Camera { .. }) => {
             return Err(anyhow!(
@@ -320,8 +326,8 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         }
         replay => replay.input()?,
     };
-    let arena = match (&args.arena, replay.arena_m()) {
-        (Some(text), _) => parse_arena(text).input()?,
+    let arena = match (arena_flag, replay.arena_m()) {
+        (Some(a), _) => a,
         (None, Some(a)) => a,
         (None, None) => {
             return Err(anyhow!(
