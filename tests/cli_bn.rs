@@ -7,7 +7,7 @@ use support::continuum;
 
 use std::path::PathBuf;
 
-const MARS: &str = "autonomy/networks/mars.bif";
+const MARS: &str = "knowledge/networks/mars.bif";
 
 fn temp_file(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("continuum-cli-bn-{}", std::process::id()));
@@ -67,7 +67,7 @@ fn check_summarises_the_mars_network() {
     assert_eq!(code, 0);
     assert!(out.contains("variables    10"), "{out}");
     assert!(out.contains("polytree"), "{out}");
-    let fixtures = "autonomy/tests/fixtures/bn/loopy37.bif";
+    let fixtures = "knowledge/tests/fixtures/bn/loopy37.bif";
     let (code, out, _) = continuum(&["bn", "check", fixtures]);
     assert_eq!(code, 0);
     assert!(

@@ -3,16 +3,16 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use autonomy::knowledge::mars_network;
-use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
 use autonomy::mission::{run_mission, MissionConfig, MissionEnd, MissionLog, MissionSetup};
 use autonomy::occupancy::{KeepOut, SafetyMap};
-use autonomy::plan::{derive_seed, PlanRng};
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
+use knowledge::mars_network;
+use planning::{derive_seed, PlanRng};
 use rand::SeedableRng;
 use simrover::{MarsLab, SimConfig};
+use studies::mars::{MarsPolicy, PolicyKind, Sensor};
 
 fn faulty() -> SimConfig {
     let mut sim = SimConfig::default();

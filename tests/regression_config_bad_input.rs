@@ -7,14 +7,14 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use autonomy::knowledge::{mars_network, mvp_network};
-use autonomy::mars::{MarsConfig, MarsModel, MarsSetting};
 use autonomy::mission::MissionConfig;
-use autonomy::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting, MvpStudyPlan};
 use hal::ros2::Ros2Config;
+use knowledge::{mars_network, mvp_network};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use simrover::SimConfig;
+use studies::mars::{MarsConfig, MarsModel, MarsSetting};
+use studies::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting, MvpStudyPlan};
 
 /// Numbers for the `Number` mutation: beyond every integer type, huge, tiny, negative, not
 /// numbers, and sizes that allocated gigabytes before they were bounded.

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use autonomy::knowledge::mars_network;
+use knowledge::mars_network;
 use simrover::{Level, LocationType, MarsLab, RockKind, SimConfig};
 
 /// Row `parent` of a variable's CPT in the network.

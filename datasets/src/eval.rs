@@ -3,9 +3,9 @@
 
 use std::time::Instant;
 
-use autonomy::mars::{GridPose, MarsBelief, Sensor};
 use autonomy::mission::{perceive_frame, MissionSetup, RockRegistry};
 use hal::Pose2;
+use studies::mars::{GridPose, MarsBelief, Sensor};
 
 use crate::replay::Replay;
 

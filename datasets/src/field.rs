@@ -15,14 +15,14 @@
 //!
 //! Each image is summarised by the median and the inter-quartile range of its Rec. 601 luma,
 //! both in [0, 1]: robust to shadows and saturated patches covering less than a quarter of the
-//! view, which is what the example-based terrain classifier of `autonomy::mvp` compares.
+//! view, which is what the example-based terrain classifier of `studies::mvp` compares.
 
 use std::path::{Path, PathBuf};
 
-use autonomy::mvp::FieldSample;
 use image::{Rgb, RgbImage};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use studies::mvp::FieldSample;
 
 use crate::error::DatasetError;
 

@@ -3,11 +3,11 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use autonomy::mvp::{FieldModel, TerrainClassifier};
 use datasets::{
     image_features, load_field_samples, read_manifest, write_synthetic_field_set,
     SyntheticFieldSpec,
 };
+use studies::mvp::{FieldModel, TerrainClassifier};
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("continuum-field-{}-{name}", std::process::id()));

@@ -1,5 +1,5 @@
 //! The discrete kinds of the Mars Lab: location types, rock kinds and feature levels, in the
-//! state order of the Mars knowledge network (`autonomy/networks/mars.bif`).
+//! state order of the Mars knowledge network (`knowledge/networks/mars.bif`).
 
 use serde::{Deserialize, Serialize};
 

@@ -11,11 +11,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context as _};
-use autonomy::knowledge::{mars_network, mvp_network};
-use autonomy::mars::{run_study, MarsConfig, MarsModel, MarsSetting, PolicyKind, StudyPlan};
-use autonomy::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting, MvpStudyPlan};
-use autonomy::stats::summary;
 use clap::Args;
+use knowledge::{mars_network, mvp_network};
+use studies::mars::{run_study, MarsConfig, MarsModel, MarsSetting, PolicyKind, StudyPlan};
+use studies::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting, MvpStudyPlan};
+use studies::stats::summary;
 
 use super::experiment::trial_bar;
 use super::values::{budget, count, MAX_JOBS, MAX_RUNS};

@@ -4,8 +4,8 @@ use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, Context as _};
-use autonomy::knowledge::{BayesNet, Evidence, VarId};
 use clap::{Args, Subcommand};
+use knowledge::{BayesNet, Evidence, VarId};
 
 use super::{Failure, InputError as _, RuntimeError as _};
 
@@ -64,7 +64,7 @@ fn load(file: &std::path::Path) -> Result<BayesNet, Failure> {
         tracing::warn!(
             "{}: renormalised {rows} CPT row(s) that summed to 1 only within {:e} in {} variable(s): {}",
             file.display(),
-            autonomy::knowledge::ROW_SUM_TOLERANCE,
+            knowledge::ROW_SUM_TOLERANCE,
             rescaled.len(),
             names.join(", ")
         );

@@ -6,8 +6,6 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context as _};
-use autonomy::knowledge::mars_network;
-use autonomy::mars::Sensor;
 use autonomy::mission::MissionSetup;
 use autonomy::occupancy::SafetyMap;
 use clap::{Args, Subcommand};
@@ -16,7 +14,9 @@ use datasets::{
     evaluate, export, read_log, CameraSettings, DatasetError, LogContents, LogInfo, Replay, Topics,
 };
 use hal::OccupancyGrid;
+use knowledge::mars_network;
 use simrover::LocationType;
+use studies::mars::Sensor;
 
 use super::mission::{load, sensor_footprints};
 use super::{Failure, InputError as _, RuntimeError as _};

@@ -5,17 +5,17 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context as _};
-use autonomy::knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
-use autonomy::mars::{
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
+use studies::mars::{
     run_study, summarize, summary_markdown, MarsConfig, MarsModel, MarsSetting, PolicyKind,
     StudyPlan, TrialRecord, WorldKind,
 };
-use autonomy::mvp::{
+use studies::mvp::{
     check_mvp_plan, mvp_summary_markdown, run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting,
     MvpStudyPlan, MvpTrial,
 };
-use clap::{Args, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::values::{
     count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,

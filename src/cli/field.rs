@@ -7,11 +7,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use autonomy::knowledge::mvp_network;
-use autonomy::mvp::{run_field_study, FieldStudyPlan, FieldTrial, MvpPolicyKind};
-use autonomy::stats::{paired_comparison, summary};
 use clap::Args;
 use datasets::{load_field_samples, write_synthetic_field_set, SyntheticFieldSpec, TERRAIN_NAMES};
+use knowledge::mvp_network;
+use studies::mvp::{run_field_study, FieldStudyPlan, FieldTrial, MvpPolicyKind};
+use studies::stats::{paired_comparison, summary};
 
 use super::experiment::{parse_mvp_policies, study_plots, trial_bar, Trial};
 use super::values::{budget, count, MAX_RUNS};

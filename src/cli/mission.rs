@@ -6,23 +6,23 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, Context as _};
-use autonomy::knowledge::mars_network;
-use autonomy::mars::MarsBelief;
-use autonomy::mars::{MarsPolicy, PolicyKind, Sensor};
 use autonomy::mission::{
     run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, MissionSite,
     StepRecord,
 };
 use autonomy::occupancy::KeepOut;
-use autonomy::plan::{derive_seed, PlanRng};
-use autonomy::stats::{paired_comparison, summary};
 use clap::Args;
 use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
+use knowledge::mars_network;
+use planning::{derive_seed, PlanRng};
 use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use simrover::{LocationType, MarsLab, SimConfig};
+use studies::mars::MarsBelief;
+use studies::mars::{MarsPolicy, PolicyKind, Sensor};
+use studies::stats::{paired_comparison, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -260,7 +260,7 @@ fn recognition_where(
 }
 
 /// The recognition score of a belief that knows nothing: one over the number of location types.
-const UNIFORM_RECOGNITION: f64 = 1.0 / autonomy::mars::LOCATION_TYPES as f64;
+const UNIFORM_RECOGNITION: f64 = 1.0 / studies::mars::LOCATION_TYPES as f64;
 
 /// What a recording holds, or why it failed.
 pub(super) type RecordingOutcome = Option<Result<RecordingStats, String>>;
@@ -728,7 +728,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             rr.sd
         ));
     }
-    if let Some(reference) = autonomy::mars::reference_policy(&policies) {
+    if let Some(reference) = studies::mars::reference_policy(&policies) {
         let name = reference.name();
         md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n"));
         for &p in policies.iter().filter(|p| **p != reference) {

@@ -6,16 +6,16 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context as _};
-use autonomy::knowledge::mars_network;
-use autonomy::mars::{MarsPolicy, Sensor};
 use autonomy::mission::{MissionConfig, MissionSetup};
-use autonomy::plan::derive_seed;
 use clap::Args;
 use hal::ros2::msgs::{Header, MapMetaData, OccupancyGrid, Pose, Time};
 use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
 use hal::{ArmCamera as _, Clock as _, Localization as _, OmniDrive as _, UvLamp as _};
+use knowledge::mars_network;
+use planning::derive_seed;
 use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
+use studies::mars::{MarsPolicy, Sensor};
 
 use super::mission::{
     end_text, hardware_failure, lab_site, parse_policy, prepare, recognition, run_recorded,

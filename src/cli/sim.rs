@@ -202,7 +202,7 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
         .with_context(|| format!("creating {}", args.out.display()))
         .runtime()?;
     // The poses have a stream of their own, so the lab's noise does not move them.
-    let mut rng = autonomy::plan::PlanRng::seed_from_u64(args.seed ^ 0x6c61_6265_6c6c_6564);
+    let mut rng = planning::PlanRng::seed_from_u64(args.seed ^ 0x6c61_6265_6c6c_6564);
     let (w_m, h_m) = lab.arena_m();
     let progress = indicatif::ProgressBar::new(args.frames as u64);
     let (mut written, mut tries, mut skipped) = (0usize, 0usize, 0usize);

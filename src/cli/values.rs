@@ -5,7 +5,7 @@
 //! parser as a value instead of reading as an unknown option `-0`. The limits are listed in
 //! `docs/limits.md`.
 
-pub(super) use autonomy::plan::{MAX_BUDGET, MAX_SEARCH_ITERATIONS};
+pub(super) use planning::{MAX_BUDGET, MAX_SEARCH_ITERATIONS};
 
 /// The most worker threads `--jobs` starts. A fixed number rather than a multiple of the cores,
 /// so that the same command is accepted on every machine; more threads than cores only add

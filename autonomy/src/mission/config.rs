@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::belief::KernelConfig;
-use crate::plan::{ImctsConfig, MctsConfig};
+use planning::belief::KernelConfig;
+use planning::{ImctsConfig, MctsConfig};
 
 /// What the rover's perception really delivers, measured on a labelled set of its own frames
 /// (`continuum sim labelled-set`, then `continuum perceive eval`, which prints both): the
@@ -158,10 +158,10 @@ impl MissionConfig {
                 reason,
             })
         };
-        if self.budget == 0 || self.budget > crate::plan::MAX_BUDGET {
+        if self.budget == 0 || self.budget > planning::MAX_BUDGET {
             return bad(
                 "budget",
-                format!("{} is outside 1..={}", self.budget, crate::plan::MAX_BUDGET),
+                format!("{} is outside 1..={}", self.budget, planning::MAX_BUDGET),
             );
         }
         for (key, cost) in [("camera_cost", self.camera_cost), ("uv_cost", self.uv_cost)] {
@@ -215,11 +215,11 @@ impl MissionConfig {
                 format!("{} is outside 0..=100", self.drive_retries),
             );
         }
-        crate::belief::SpatialKernel::new(self.kernel).map_err(|e| MissionConfigError {
+        planning::belief::SpatialKernel::new(self.kernel).map_err(|e| MissionConfigError {
             key: "kernel".to_string(),
             reason: e.to_string(),
         })?;
-        crate::plan::check_planners(self.greedy_samples, &self.mcts, &self.imcts).map_err(
+        planning::check_planners(self.greedy_samples, &self.mcts, &self.imcts).map_err(
             |(key, reason)| MissionConfigError {
                 key: key.to_string(),
                 reason,

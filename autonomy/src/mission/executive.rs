@@ -16,12 +16,12 @@ use perception::{rock_ground_positions, uv_level, RockSegmenter};
 
 use super::config::MissionConfig;
 use super::registry::{MapPlacement, RockRegistry};
-use crate::knowledge::BayesNet;
-use crate::mars::{
+use crate::occupancy::{KeepOut, SafetyMap};
+use knowledge::BayesNet;
+use studies::mars::{
     GridPose, MarsAction, MarsBelief, MarsConfig, MarsDomain, MarsModel, MarsObservation,
     MarsPolicy, MarsSetting, Motion, RockSighting, Sensor,
 };
-use crate::occupancy::{KeepOut, SafetyMap};
 
 /// Why a mission cannot be set up.
 #[derive(Debug, thiserror::Error)]
@@ -36,10 +36,10 @@ pub enum MissionError {
     },
     /// The knowledge network cannot serve the mission.
     #[error(transparent)]
-    Model(#[from] crate::mars::MarsModelError),
+    Model(#[from] studies::mars::MarsModelError),
     /// The planning setting is invalid.
     #[error(transparent)]
-    Setting(#[from] crate::mars::ConfigError),
+    Setting(#[from] studies::mars::ConfigError),
     /// Perception cannot be built.
     #[error(transparent)]
     Perception(#[from] perception::PerceptionError),
@@ -197,7 +197,7 @@ impl MissionSetup {
             (arena_m.1 / config.cell_size_m).ceil(),
         );
         let cells = gx * gy;
-        if gx > 4096.0 || gy > 4096.0 || cells > crate::mars::MAX_LOCATION_CELLS as f64 {
+        if gx > 4096.0 || gy > 4096.0 || cells > studies::mars::MAX_LOCATION_CELLS as f64 {
             return bad(
                 "cell_size_m",
                 format!(
@@ -206,18 +206,18 @@ impl MissionSetup {
                     config.cell_size_m,
                     arena_m.0,
                     arena_m.1,
-                    crate::mars::MAX_LOCATION_CELLS
+                    studies::mars::MAX_LOCATION_CELLS
                 ),
             );
         }
-        if cells * side * side > crate::mars::MAX_ROCK_CELLS as f64 {
+        if cells * side * side > studies::mars::MAX_ROCK_CELLS as f64 {
             return bad(
                 "rock_cell_m",
                 format!(
                     "{} m makes {} rock cells over the arena, more than the limit of {}",
                     config.rock_cell_m,
                     cells * side * side,
-                    crate::mars::MAX_ROCK_CELLS
+                    studies::mars::MAX_ROCK_CELLS
                 ),
             );
         }
@@ -230,14 +230,14 @@ impl MissionSetup {
         let reach = (width_m / rock)
             .max(depth_m / rock)
             .max((camera.centre_x_m - depth_m / 2.0) / rock);
-        if !(reach.is_finite() && reach <= crate::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
+        if !(reach.is_finite() && reach <= studies::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
             return bad(
                 "rock_cell_m",
                 format!(
                     "the camera's footprint ({width_m} x {depth_m} m, {} m ahead) spans {reach:.0} \
                      rock cells of {rock} m, more than the limit of {}",
                     camera.centre_x_m,
-                    crate::mars::MAX_FOOTPRINT_ROCK_CELLS
+                    studies::mars::MAX_FOOTPRINT_ROCK_CELLS
                 ),
             );
         }
@@ -262,7 +262,7 @@ impl MissionSetup {
             grid_cells: (arena_m.0 / config.cell_size_m).ceil() as usize,
             grid_rows: Some((arena_m.1 / config.cell_size_m).ceil() as usize),
             region_cells: 1,
-            world: crate::mars::WorldKind::Open,
+            world: studies::mars::WorldKind::Open,
             room_cells: 8,
             rock_cells_per_cell: side as usize,
             camera_width_rock_cells: (width_m / rock).round().max(1.0) as usize,
@@ -552,7 +552,7 @@ pub fn perceive_frame(
                 );
                 if let Some(p) = placed {
                     let l = rock.levels;
-                    let mut z = [0u8; crate::mars::MAX_FEATURES];
+                    let mut z = [0u8; studies::mars::MAX_FEATURES];
                     z[0] = l.circularity.index() as u8;
                     z[1] = l.size.index() as u8;
                     z[2] = l.colour.index() as u8;
