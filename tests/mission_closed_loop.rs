@@ -3,7 +3,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use autonomy::mission::{run_mission, MissionConfig, MissionEnd, MissionLog, MissionSetup};
+use autonomy::mission::{
+    run_mission, HardwareFailure, MissionConfig, MissionEnd, MissionLog, MissionSetup,
+};
 use autonomy::occupancy::{KeepOut, SafetyMap};
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
@@ -141,7 +143,18 @@ fn a_stalled_drive_ends_the_mission_with_a_report_and_keeps_what_was_learned() {
     let (log, collisions) = mission(&sim, &config, PolicyKind::Random, 5);
     assert_eq!(collisions, 0);
     match &log.end {
-        MissionEnd::HalFailure(why) => assert!(!why.is_empty()),
+        // A stalled drive fails driving to an action's cell (or to the start): the drive reports
+        // the stall as a fault, or times out.
+        MissionEnd::HalFailure(
+            HardwareFailure::Drive { error, .. } | HardwareFailure::DriveToStart(error),
+        ) => assert!(
+            matches!(
+                error,
+                control::ControlError::Timeout { .. }
+                    | control::ControlError::Hal(hal::HalError::Fault { .. })
+            ),
+            "{error}"
+        ),
         other => panic!("expected a hardware failure, got {other:?}"),
     }
     assert!(log.spent < config.budget);
@@ -281,7 +294,7 @@ fn a_localisation_outage_ends_the_mission_as_a_hardware_failure_with_its_summary
     assert_eq!(rover.stale_motion_commands, 0);
     assert!(rover.max_drift_m < 0.10, "{:.3} m", rover.max_drift_m);
     match &log.end {
-        MissionEnd::HalFailure(why) => assert!(why.contains("pose_max_age_s"), "{why}"),
+        MissionEnd::HalFailure(why) => assert!(why.to_string().contains("pose_max_age_s"), "{why}"),
         other => panic!("expected a hardware failure, got {other:?}"),
     }
     assert!(log.spent < config.budget);

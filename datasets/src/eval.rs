@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use autonomy::mission::{perceive_frame, MissionSetup, RockRegistry};
+use autonomy::mission::{perceive_frame, MissionSetup, RockRegistry, UnusableFrame};
 use hal::Pose2;
 use studies::mars::{GridPose, MarsBelief, Sensor};
 
@@ -25,7 +25,26 @@ pub struct EvalStep {
     /// Whether it updated the belief.
     pub used: bool,
     /// Why not, if it did not.
-    pub note: Option<String>,
+    pub note: Option<EvalNote>,
+}
+
+/// Why a recorded frame did not update the belief.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EvalNote {
+    /// The log has no pose before the frame.
+    #[error("no pose recorded before the frame")]
+    NoPose,
+    /// The recorded pose lies outside the mission's map.
+    #[error("pose ({x_m:.3} m, {y_m:.3} m) is off the map")]
+    OffMap {
+        /// Recorded x, metres.
+        x_m: f64,
+        /// Recorded y, metres.
+        y_m: f64,
+    },
+    /// Perception could not use the frame.
+    #[error(transparent)]
+    Unusable(#[from] UnusableFrame),
 }
 
 /// The result of evaluating a recorded run.
@@ -98,15 +117,15 @@ pub fn evaluate(replay: &mut Replay, setup: &MissionSetup) -> EvalReport {
             note: None,
         };
         let Some((pose, _)) = rec.pose else {
-            step.note = Some("no pose recorded before the frame".to_string());
+            step.note = Some(EvalNote::NoPose);
             steps.push(step);
             continue;
         };
         let Some(lattice) = lattice_of(setup, pose) else {
-            step.note = Some(format!(
-                "pose ({:.3} m, {:.3} m) is off the map",
-                pose.x_m, pose.y_m
-            ));
+            step.note = Some(EvalNote::OffMap {
+                x_m: pose.x_m,
+                y_m: pose.y_m,
+            });
             steps.push(step);
             continue;
         };
@@ -119,7 +138,7 @@ pub fn evaluate(replay: &mut Replay, setup: &MissionSetup) -> EvalReport {
                     step.used = true;
                 }
             }
-            Err(note) => step.note = Some(note),
+            Err(unusable) => step.note = Some(unusable.into()),
         }
         steps.push(step);
     }

@@ -24,7 +24,7 @@ mod topics;
 pub use camera::{CameraOrigin, CameraSettings, CameraSource};
 pub use cdr::{CdrReader, CdrWriter, CDR_LE_HEADER};
 pub use error::DatasetError;
-pub use eval::{evaluate, lattice_of, EvalReport, EvalStep};
+pub use eval::{evaluate, lattice_of, EvalNote, EvalReport, EvalStep};
 pub use export::{export, save_png, ExportSummary};
 pub use field::{
     image_features, load_field_samples, read_manifest, write_synthetic_field_set, FieldEntry,

@@ -410,7 +410,7 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
             "stamp_s": s.stamp_s,
             "sensor": match s.sensor { Sensor::Camera => "camera", Sensor::Uv => "uv" },
             "pose": s.pose.map(|p| [p.x_m, p.y_m, p.theta_rad]),
-            "rocks": s.rocks, "uv_level": s.uv_level, "used": s.used, "note": s.note,
+            "rocks": s.rocks, "uv_level": s.uv_level, "used": s.used, "note": s.note.as_ref().map(ToString::to_string),
         })).collect::<Vec<_>>(),
     });
     let json_path = args.out.join("eval.json");

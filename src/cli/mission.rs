@@ -141,7 +141,7 @@ pub(super) fn step_json(step: &StepRecord) -> serde_json::Value {
         "rocks": step.rocks,
         "uv_level": step.uv_level,
         "remaining": step.remaining,
-        "note": step.note,
+        "note": step.note.as_ref().map(ToString::to_string),
     })
 }
 

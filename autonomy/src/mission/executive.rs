@@ -9,10 +9,11 @@
 //! whose swept footprint meets an obstacle or a valuable rock are removed once, before the first
 //! decision, for the tree and the rollouts alike.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use hal::{ArmCamera, CameraModel, Frame, HalError, OccupancyGrid, Pose2, Rover};
-use perception::{rock_ground_positions, uv_level, RockSegmenter};
+use perception::{rock_ground_positions, uv_level, PerceptionError, RockSegmenter};
 
 use super::config::MissionConfig;
 use super::registry::{MapPlacement, RockRegistry};
@@ -372,7 +373,71 @@ pub struct StepRecord {
     /// Budget left after the action.
     pub remaining: u32,
     /// A degraded observation or a recovered fault, if any.
-    pub note: Option<String>,
+    pub note: Option<StepNote>,
+}
+
+/// Why a frame gave no observation: perception could not use it.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum UnusableFrame {
+    /// The camera image could not be segmented.
+    #[error("image not usable: {0}")]
+    Image(Arc<PerceptionError>),
+    /// The UV frame's level could not be read.
+    #[error("UV frame not usable: {0}")]
+    Uv(Arc<PerceptionError>),
+}
+
+impl PartialEq for UnusableFrame {
+    /// Two are equal when they are of the same sensor and say the same (perception's errors
+    /// carry OpenCV's, which cannot be compared).
+    fn eq(&self, other: &Self) -> bool {
+        matches!(
+            (self, other),
+            (Self::Image(_), Self::Image(_)) | (Self::Uv(_), Self::Uv(_))
+        ) && self.to_string() == other.to_string()
+    }
+}
+
+/// What went wrong in one action without ending the mission: the budget is paid, the belief is
+/// not updated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepNote {
+    /// The sensor gave no frame after every attempt (a recoverable hardware fault).
+    #[error("no observation: {0}")]
+    NoObservation(HalError),
+    /// A frame came but perception could not use it.
+    #[error(transparent)]
+    Unusable(#[from] UnusableFrame),
+}
+
+/// The hardware failure that ended a mission; the drive was stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HardwareFailure {
+    /// Localisation reported a pose with a non-finite component.
+    #[error("localisation: non-finite pose")]
+    NonFinitePose,
+    /// Localisation or a sensor failed beyond recovery.
+    #[error("{0}")]
+    Hal(#[from] HalError),
+    /// The drive to the start lattice pose failed.
+    #[error("driving to the start pose: {0}")]
+    DriveToStart(control::ControlError),
+    /// The drive to an action's lattice pose failed.
+    #[error(
+        "driving to cell ({}, {}) facing {} degrees: {error}",
+        to.x,
+        to.y,
+        u32::from(to.heading) * 45
+    )]
+    Drive {
+        /// Where the rover was going.
+        to: GridPose,
+        /// Why it did not get there.
+        error: control::ControlError,
+    },
+    /// `max_failed_actions` actions in a row gave no usable observation.
+    #[error("{0} actions in a row without a usable observation")]
+    NoUsableObservation(u32),
 }
 
 /// Why a mission ended.
@@ -383,7 +448,7 @@ pub enum MissionEnd {
     /// Budget is left but no safe, affordable action exists.
     NoFeasibleAction,
     /// An unrecoverable hardware failure; the drive was stopped.
-    HalFailure(String),
+    HalFailure(HardwareFailure),
 }
 
 /// Where the time went.
@@ -527,13 +592,13 @@ pub fn perceive_frame(
     frame: &Frame,
     observed_from: Pose2,
     lattice: GridPose,
-) -> Result<Perceived, String> {
+) -> Result<Perceived, UnusableFrame> {
     match sensor {
         Sensor::Camera => {
             let seg = setup
                 .segmenter
                 .detect(frame, &setup.camera)
-                .map_err(|e| format!("image not usable: {e}"))?;
+                .map_err(|e| UnusableFrame::Image(Arc::new(e)))?;
             let whole: Vec<_> = seg
                 .rocks
                 .iter()
@@ -574,7 +639,7 @@ pub fn perceive_frame(
         }
         Sensor::Uv => {
             let reading = uv_level(frame, &setup.config.perception.uv_thresholds)
-                .map_err(|e| format!("UV frame not usable: {e}"))?;
+                .map_err(|e| UnusableFrame::Uv(Arc::new(e)))?;
             let level = reading.level.index() as u8;
             Ok(Perceived {
                 rocks: 0,
@@ -616,7 +681,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
     let mut registry = RockRegistry::new();
     let mut steps = Vec::new();
     let mut remaining = setup.config.budget;
-    let mut failed_in_a_row = 0;
+    let mut failed_in_a_row: u32 = 0;
     let finish = |rover: &mut R,
                   start,
                   steps,
@@ -645,7 +710,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
     let here = match rover.pose() {
         Ok((pose, _)) if pose.is_finite() => pose,
         Ok(_) => {
-            let end = MissionEnd::HalFailure("localisation: non-finite pose".to_string());
+            let end = MissionEnd::HalFailure(HardwareFailure::NonFinitePose);
             let start = GridPose {
                 x: 0,
                 y: 0,
@@ -661,7 +726,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
                 y: 0,
                 heading: 0,
             };
-            let end = MissionEnd::HalFailure(e.to_string());
+            let end = MissionEnd::HalFailure(HardwareFailure::Hal(e));
             return finish(
                 rover, start, steps, end, belief, remaining, &registry, timings,
             );
@@ -687,7 +752,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
     let t = Instant::now();
     if let Err(e) = drive(rover, setup.world_pose(start), &setup.config) {
         timings.drive_s += t.elapsed().as_secs_f64();
-        let end = MissionEnd::HalFailure(format!("driving to the start pose: {e}"));
+        let end = MissionEnd::HalFailure(HardwareFailure::DriveToStart(e));
         return finish(
             rover, start, steps, end, belief, remaining, &registry, timings,
         );
@@ -723,12 +788,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         let drove = drive(rover, setup.world_pose(next), &setup.config);
         timings.drive_s += t.elapsed().as_secs_f64();
         if let Err(e) = drove {
-            break MissionEnd::HalFailure(format!(
-                "driving to cell ({}, {}) facing {} degrees: {e}",
-                next.x,
-                next.y,
-                u32::from(next.heading) * 45
-            ));
+            break MissionEnd::HalFailure(HardwareFailure::Drive { to: next, error: e });
         }
         let cost = setup.setting.cost(action);
         remaining -= cost;
@@ -736,8 +796,8 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         lattice = next;
         let observed_from = match rover.pose() {
             Ok((p, _)) if p.is_finite() => p,
-            Ok(_) => break MissionEnd::HalFailure("localisation: non-finite pose".into()),
-            Err(e) => break MissionEnd::HalFailure(e.to_string()),
+            Ok(_) => break MissionEnd::HalFailure(HardwareFailure::NonFinitePose),
+            Err(e) => break MissionEnd::HalFailure(HardwareFailure::Hal(e)),
         };
         let t = Instant::now();
         let frame = capture(
@@ -759,12 +819,12 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         let frame = match frame {
             Ok(f) => Some(f),
             Err(e) if recoverable(&e) => {
-                record.note = Some(format!("no observation: {e}"));
+                record.note = Some(StepNote::NoObservation(e));
                 None
             }
             Err(e) => {
                 steps.push(record);
-                break MissionEnd::HalFailure(e.to_string());
+                break MissionEnd::HalFailure(HardwareFailure::Hal(e));
             }
         };
         let t = Instant::now();
@@ -782,8 +842,8 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
                     record.uv_level = p.uv_level;
                     p.observation
                 }
-                Err(note) => {
-                    record.note = Some(note);
+                Err(unusable) => {
+                    record.note = Some(unusable.into());
                     None
                 }
             }
@@ -799,9 +859,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         on_step(rover, &record, &belief);
         steps.push(record);
         if failed_in_a_row >= setup.config.max_failed_actions.max(1) {
-            break MissionEnd::HalFailure(format!(
-                "{failed_in_a_row} actions in a row without a usable observation"
-            ));
+            break MissionEnd::HalFailure(HardwareFailure::NoUsableObservation(failed_in_a_row));
         }
     };
     finish(

@@ -8,7 +8,8 @@ mod registry;
 
 pub use config::{CameraModelConfig, MissionConfig};
 pub use executive::{
-    perceive_frame, run_mission, run_mission_observed, MissionEnd, MissionError, MissionLog,
-    MissionSetup, MissionSite, MissionTimings, Perceived, StepRecord,
+    perceive_frame, run_mission, run_mission_observed, HardwareFailure, MissionEnd, MissionError,
+    MissionLog, MissionSetup, MissionSite, MissionTimings, Perceived, StepNote, StepRecord,
+    UnusableFrame,
 };
 pub use registry::{MapPlacement, RockRegistry};
