@@ -5,6 +5,7 @@
 mod support;
 use support::{continuum, temp_dir};
 
+use hal::Stamped;
 use std::path::{Path, PathBuf};
 
 fn s(p: &Path) -> &str {
@@ -322,7 +323,10 @@ fn third_party_bag(path: &Path) -> (f64, f64) {
         channel("/cam/camera_info", CAMERA_INFO),
     ];
     for k in 0..3u32 {
-        let (pose, t) = lab.pose().unwrap();
+        let Stamped {
+            value: pose,
+            stamp_s: t,
+        } = lab.pose().unwrap();
         let frame = lab.capture().unwrap();
         let msgs = [
             RosMsg::PoseStamped(PoseStampedMsg {

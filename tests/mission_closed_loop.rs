@@ -7,6 +7,7 @@ use autonomy::mission::{
     run_mission, HardwareFailure, MissionConfig, MissionEnd, MissionLog, MissionSetup,
 };
 use autonomy::occupancy::{KeepOut, SafetyMap};
+use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
@@ -166,7 +167,7 @@ fn a_stalled_drive_ends_the_mission_with_a_report_and_keeps_what_was_learned() {
 struct PausedLocalisation {
     lab: MarsLab,
     pause: (f64, f64),
-    last: Option<(Pose2, f64)>,
+    last: Option<Stamped<Pose2>>,
     last_fresh_truth: Option<Pose2>,
     stale_motion_commands: usize,
     max_drift_m: f64,
@@ -195,7 +196,7 @@ impl UvLamp for PausedLocalisation {
 }
 
 impl Localization for PausedLocalisation {
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
         if self.paused() {
             if let Some(last) = self.last {
                 return Ok(last);
@@ -210,7 +211,7 @@ impl Localization for PausedLocalisation {
 
 impl OmniDrive for PausedLocalisation {
     fn command(&mut self, twist: Twist2) -> Result<(), HalError> {
-        let age = self.last.map_or(0.0, |(_, t)| self.lab.now_s() - t);
+        let age = self.last.map_or(0.0, |p| p.age_s(self.lab.now_s()));
         if twist != Twist2::default() && age > 0.2 + 1e-9 {
             self.stale_motion_commands += 1;
         }

@@ -56,7 +56,7 @@ fn mission<R: Rover + ?Sized>(
 ) -> (usize, usize) {
     let (mut frames, mut faults) = (0, 0);
     for _ in 0..steps {
-        let (pose, _) = rover.pose().unwrap();
+        let pose = rover.pose().unwrap().value;
         let candidates: Vec<Pose2> = PRIMITIVES
             .iter()
             .map(|&(dx, dy, dtheta)| {

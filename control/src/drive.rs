@@ -1,5 +1,6 @@
 //! The drive-to-pose loop over the `hal` traits: localise, control, command, wait on the clock.
 
+use hal::Stamped;
 use hal::{wrap_angle_rad, Clock, HalError, Localization, OmniDrive, Pose2};
 use serde::{Deserialize, Serialize};
 
@@ -132,7 +133,10 @@ where
 {
     let mut stale_since: Option<f64> = None;
     loop {
-        let (pose, stamp_s) = rover.pose()?;
+        let Stamped {
+            value: pose,
+            stamp_s,
+        } = rover.pose()?;
         if !pose.is_finite() {
             return Err(ControlError::Hal(HalError::InvalidData {
                 what: "localisation".to_string(),
@@ -282,7 +286,7 @@ mod tests {
         /// old stamp (a localiser that stopped publishing).
         pause: Option<(f64, f64)>,
         /// The last pose and stamp returned.
-        last: (Pose2, f64),
+        last: Stamped<Pose2>,
         /// The largest age of the pose (now minus the stamp last returned) at a non-zero
         /// velocity command, seconds.
         max_age_at_motion_s: f64,
@@ -302,7 +306,7 @@ mod tests {
                 fail_pose_after: None,
                 poses_read: 0,
                 pause: None,
-                last: (pose, 0.0),
+                last: Stamped::new(pose, 0.0),
                 max_age_at_motion_s: 0.0,
                 max_drift_m: 0.0,
                 log: Vec::new(),
@@ -313,7 +317,8 @@ mod tests {
     impl OmniDrive for Ideal {
         fn command(&mut self, twist: Twist2) -> Result<(), HalError> {
             if twist != Twist2::default() {
-                self.max_age_at_motion_s = self.max_age_at_motion_s.max(self.t_s - self.last.1);
+                self.max_age_at_motion_s =
+                    self.max_age_at_motion_s.max(self.t_s - self.last.stamp_s);
             }
             self.twist = twist;
             self.log.push((self.t_s, twist));
@@ -328,7 +333,7 @@ mod tests {
     }
 
     impl Localization for Ideal {
-        fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+        fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
             self.poses_read += 1;
             if self.fail_pose_after.is_some_and(|n| self.poses_read > n) {
                 return Err(HalError::Timeout {
@@ -340,12 +345,12 @@ mod tests {
                 .pause
                 .is_some_and(|(start, end)| self.t_s >= start && self.t_s < end)
             {
-                let (held, _) = self.last;
+                let held = self.last.value;
                 let drift = (self.pose.x_m - held.x_m).hypot(self.pose.y_m - held.y_m);
                 self.max_drift_m = self.max_drift_m.max(drift);
                 return Ok(self.last);
             }
-            self.last = (self.pose, self.t_s);
+            self.last = Stamped::new(self.pose, self.t_s);
             Ok(self.last)
         }
     }

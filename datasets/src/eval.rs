@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use autonomy::mission::{perceive_frame, MissionSetup, RockRegistry, UnusableFrame};
-use hal::Pose2;
+use hal::{Pose2, Stamped};
 use studies::mars::{GridPose, MarsBelief, Sensor};
 
 use crate::replay::Replay;
@@ -110,13 +110,13 @@ pub fn evaluate(replay: &mut Replay, setup: &MissionSetup) -> EvalReport {
         let mut step = EvalStep {
             stamp_s: rec.frame.stamp_s,
             sensor,
-            pose: rec.pose.map(|p| p.0),
+            pose: rec.pose.map(|p| p.value),
             rocks: 0,
             uv_level: None,
             used: false,
             note: None,
         };
-        let Some((pose, _)) = rec.pose else {
+        let Some(Stamped { value: pose, .. }) = rec.pose else {
             step.note = Some(EvalNote::NoPose);
             steps.push(step);
             continue;

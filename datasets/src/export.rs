@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use hal::{Frame, PixelEncoding};
+use hal::{Frame, PixelEncoding, Stamped};
 
 use crate::error::DatasetError;
 use crate::reader::LogContents;
@@ -85,7 +85,10 @@ pub fn export(
             }
         } else if m.topic == topics.pose {
             match m.pose() {
-                Ok((p, stamp)) => {
+                Ok(Stamped {
+                    value: p,
+                    stamp_s: stamp,
+                }) => {
                     let _ = writeln!(
                         poses_csv,
                         "{stamp:.9},{:.6},{:.6},{:.6}",

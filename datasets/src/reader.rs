@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use hal::{Frame, PixelEncoding, Pose2};
+use hal::{Frame, PixelEncoding, Pose2, Stamped};
 
 use crate::error::DatasetError;
 use crate::msgs::{quaternion_to_yaw, ImageMsg, PoseStampedMsg, RosMsg};
@@ -76,7 +76,7 @@ impl LogMessage {
 
     /// Decodes a pose message (`PoseStamped` or `Odometry`): the planar pose (yaw from the
     /// quaternion) and its header stamp.
-    pub fn pose(&self) -> Result<(Pose2, f64), DatasetError> {
+    pub fn pose(&self) -> Result<Stamped<Pose2>, DatasetError> {
         match self.decode()? {
             RosMsg::PoseStamped(p) => Ok(planar(&p)),
             RosMsg::Odometry(o) => Ok(planar(&PoseStampedMsg {
@@ -90,8 +90,8 @@ impl LogMessage {
 }
 
 /// The planar pose of a pose message and its stamp, seconds.
-pub fn planar(p: &PoseStampedMsg) -> (Pose2, f64) {
-    (
+pub fn planar(p: &PoseStampedMsg) -> Stamped<Pose2> {
+    Stamped::new(
         Pose2::new(
             p.position[0],
             p.position[1],

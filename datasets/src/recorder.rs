@@ -15,6 +15,7 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
@@ -435,15 +436,18 @@ impl<R: OmniDrive + Clock> OmniDrive for Recorder<R> {
 }
 
 impl<R: Localization> Localization for Recorder<R> {
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
-        let (pose, stamp_s) = self.inner.pose()?;
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
+        let Stamped {
+            value: pose,
+            stamp_s,
+        } = self.inner.pose()?;
         let msg = RosMsg::PoseStamped(PoseStampedMsg {
             header: Header::at(stamp_s, &self.frame_id()),
             position: [pose.x_m, pose.y_m, 0.0],
             orientation: yaw_to_quaternion(pose.theta_rad),
         });
         self.record(|t| t.pose.clone(), stamp_s, msg);
-        Ok((pose, stamp_s))
+        Ok(Stamped::new(pose, stamp_s))
     }
 }
 

@@ -9,6 +9,7 @@
 
 use std::path::Path;
 
+use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
@@ -28,7 +29,7 @@ pub struct RecordedFrame {
     /// Whether the UV lamp was on (the last lamp message at or before the frame).
     pub uv_on: bool,
     /// The recorded pose at or just before the frame, with its stamp, if any.
-    pub pose: Option<(Pose2, f64)>,
+    pub pose: Option<Stamped<Pose2>>,
     /// The message's sequence number.
     pub sequence: u32,
 }
@@ -65,7 +66,7 @@ impl Replay {
     ) -> Result<Self, DatasetError> {
         let mut problems: Vec<DatasetError> = contents.damage.iter().cloned().collect();
         // Poses and lamp states in log order, then frames matched against them.
-        let mut poses: Vec<(f64, Pose2)> = Vec::new();
+        let mut poses: Vec<Stamped<Pose2>> = Vec::new();
         // The lamp's state when each image was logged, in log order: the lamp is switched on,
         // the frame taken and the lamp switched off at one instant of the rover's clock, so
         // only the order of the messages tells which frames were UV-lit.
@@ -74,7 +75,7 @@ impl Replay {
         for m in &contents.messages {
             if m.topic == topics.pose {
                 match m.pose() {
-                    Ok((p, stamp)) if p.is_finite() => poses.push((stamp, p)),
+                    Ok(p) if p.value.is_finite() => poses.push(p),
                     Ok(_) => problems.push(m.error("non-finite pose")),
                     Err(e) => problems.push(e),
                 }
@@ -91,7 +92,7 @@ impl Replay {
                 images.push((m, lamp_on));
             }
         }
-        poses.sort_by(|a, b| a.0.total_cmp(&b.0));
+        poses.sort_by(|a, b| a.stamp_s.total_cmp(&b.stamp_s));
         let mut arena_m = None;
         let metadata = images
             .first()
@@ -111,8 +112,8 @@ impl Replay {
                     continue;
                 }
             };
-            let j = poses.partition_point(|p| p.0 <= frame.stamp_s);
-            let pose = (j > 0).then(|| (poses[j - 1].1, poses[j - 1].0));
+            let j = poses.partition_point(|p| p.stamp_s <= frame.stamp_s);
+            let pose = (j > 0).then(|| poses[j - 1]);
             frames.push(RecordedFrame {
                 frame,
                 uv_on,
@@ -206,7 +207,7 @@ impl ArmCamera for Replay {
 }
 
 impl Localization for Replay {
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
         let current = self.last().or_else(|| self.frames.first());
         match current.and_then(|f| f.pose) {
             Some(p) => Ok(p),

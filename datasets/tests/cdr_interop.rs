@@ -11,6 +11,7 @@ use datasets::msgs::{
     TwistMsg, BOOL, CAMERA_INFO, IMAGE, OCCUPANCY_GRID, ODOMETRY, POSE_STAMPED, TWIST,
 };
 use hal::ros2::msgs as ros;
+use hal::Stamped;
 
 /// Our encoding without its 4-byte encapsulation header (little-endian CDR), decoded by
 /// `cdr-encoding`; all the bytes must be consumed.
@@ -240,7 +241,10 @@ fn odometry_agrees_both_ways_and_reads_as_a_pose() {
         data: bytes,
         channel_metadata: Default::default(),
     };
-    let (pose, stamp) = logged.pose().unwrap();
+    let Stamped {
+        value: pose,
+        stamp_s: stamp,
+    } = logged.pose().unwrap();
     assert_eq!((pose.x_m, pose.y_m, pose.theta_rad), (4.0, 3.0, 0.0));
     assert!((stamp - 12.345).abs() < 1e-9);
 }

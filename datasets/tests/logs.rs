@@ -42,7 +42,7 @@ fn what_is_recorded_reads_back_exactly() {
     }
     let recorded: Vec<_> = log.messages.iter().filter(|m| m.topic == t.pose).collect();
     for (m, p) in recorded.iter().zip(&poses) {
-        let (back, _) = m.pose().unwrap();
+        let back = m.pose().unwrap().value;
         assert!((back.x_m - p.x_m).abs() < 1e-12 && (back.y_m - p.y_m).abs() < 1e-12);
         assert!((back.theta_rad - p.theta_rad).abs() < 1e-12);
     }

@@ -75,3 +75,25 @@ mod tests {
         .is_finite());
     }
 }
+
+/// A value and the time it holds for, seconds on the rover's [`Clock`](crate::Clock): a pose
+/// from localisation, a recorded reading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stamped<T> {
+    /// The value.
+    pub value: T,
+    /// When it was true, seconds on the rover's clock.
+    pub stamp_s: f64,
+}
+
+impl<T> Stamped<T> {
+    /// `value` as of `stamp_s`.
+    pub fn new(value: T, stamp_s: f64) -> Self {
+        Self { value, stamp_s }
+    }
+
+    /// How old the value is at `now_s`, seconds (negative for a stamp in the future).
+    pub fn age_s(&self, now_s: f64) -> f64 {
+        now_s - self.stamp_s
+    }
+}

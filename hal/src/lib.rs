@@ -13,7 +13,7 @@ mod traits;
 
 pub use error::HalError;
 pub use frame::{body_to_world, CameraModel, Frame, PixelEncoding};
-pub use geometry::{wrap_angle_rad, Pose2, Twist2};
+pub use geometry::{wrap_angle_rad, Pose2, Stamped, Twist2};
 pub use occupancy::OccupancyGrid;
 pub use traits::{ArmCamera, Clock, Localization, OmniDrive, Rover, UvLamp};
 

@@ -4,7 +4,7 @@
 
 use crate::error::HalError;
 use crate::frame::{CameraModel, Frame};
-use crate::geometry::{Pose2, Twist2};
+use crate::geometry::{Pose2, Stamped, Twist2};
 
 /// The arm camera, pointed down at the ground ahead of the rover.
 pub trait ArmCamera {
@@ -34,9 +34,9 @@ pub trait OmniDrive {
 
 /// The rover's localisation: its pose in the world (map) frame.
 pub trait Localization {
-    /// The latest pose estimate in the world frame (metres, radians counter-clockwise from +x)
-    /// and its time stamp, seconds on the rover's [`Clock`].
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError>;
+    /// The latest pose estimate in the world frame (metres, radians counter-clockwise from +x),
+    /// stamped with the time it holds for, seconds on the rover's [`Clock`].
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError>;
 }
 
 /// Time as the rover sees it: wall time on hardware, simulated time in simulation.

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 use hal::ros2::msgs::Image;
 use hal::ros2::{LampInterface, Ros2Config, Ros2Device, Ros2Rover};
+use hal::Stamped;
 use hal::{
     ArmCamera, Clock, Frame, HalError, Localization, OmniDrive, PixelEncoding, Pose2, Twist2,
     UvLamp,
@@ -49,7 +50,7 @@ fn frames_and_poses_arrive_checked_and_malformed_ones_are_refused() {
     let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
     let mut rover = Ros2Rover::connect(cfg).unwrap();
     connect(&mut device, &mut rover);
-    let (pose, _) = rover.pose().unwrap();
+    let pose = rover.pose().unwrap().value;
     assert!((pose.x_m - 1.0).abs() < 1e-12 && (pose.y_m - 2.0).abs() < 1e-12);
     assert!((pose.theta_rad - 0.5).abs() < 1e-12);
 
@@ -294,7 +295,10 @@ fn header_stamps_age_poses_and_poses_in_another_frame_are_refused() {
             .publish_pose(Pose2::new(3.0, 0.0, 0.0), wall_clock_s() - 0.8)
             .unwrap();
         std::thread::sleep(Duration::from_millis(50));
-        let (pose, stamp) = rover.pose().unwrap();
+        let Stamped {
+            value: pose,
+            stamp_s: stamp,
+        } = rover.pose().unwrap();
         if (pose.x_m - 3.0).abs() < 1e-12 {
             break rover.now_s() - stamp;
         }
@@ -310,7 +314,10 @@ fn header_stamps_age_poses_and_poses_in_another_frame_are_refused() {
     let deadline = Instant::now() + Duration::from_secs(10);
     loop {
         std::thread::sleep(Duration::from_millis(20));
-        let (pose, stamp) = rover.pose().unwrap();
+        let Stamped {
+            value: pose,
+            stamp_s: stamp,
+        } = rover.pose().unwrap();
         if (pose.x_m - 4.0).abs() < 1e-12 {
             assert!(rover.now_s() - stamp < 0.5);
             break;

@@ -1,6 +1,7 @@
 //! `MarsLab`: the simulated rover in the Mars Lab, implementing every `hal` trait, with the
 //! ground truth an evaluation needs.
 
+use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OccupancyGrid, OmniDrive, Pose2,
     Twist2, UvLamp,
@@ -528,7 +529,7 @@ impl OmniDrive for MarsLab {
 
 impl Localization for MarsLab {
     /// The true pose plus Gaussian noise; during an injected jump, plus a constant offset.
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
         let f = &self.config.faults;
         if self.time_s >= self.jump_until_s {
             self.jump = (0.0, 0.0, 0.0);
@@ -551,7 +552,7 @@ impl Localization for MarsLab {
             truth.y_m + self.jump.1 + z.position_std_m * gauss(&mut self.noise_rng),
             truth.theta_rad + self.jump.2 + z.heading_std_rad * gauss(&mut self.noise_rng),
         );
-        Ok((pose, self.time_s))
+        Ok(Stamped::new(pose, self.time_s))
     }
 }
 

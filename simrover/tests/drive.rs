@@ -6,6 +6,7 @@
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4};
 
 use control::{drive_to, ControlError, DriveConfig};
+use hal::Stamped;
 use hal::{body_to_world, wrap_angle_rad, Clock, HalError, Pose2};
 use rand::SeedableRng;
 use simrover::{MarsLab, SimConfig};
@@ -181,7 +182,7 @@ fn a_target_behind_a_wall_times_out_with_the_remaining_error() {
 struct PausedLocalisation {
     lab: MarsLab,
     pause: (f64, f64),
-    last: Option<(Pose2, f64)>,
+    last: Option<Stamped<Pose2>>,
     /// The true pose when the last fresh pose was read.
     last_fresh_truth: Option<Pose2>,
     /// The largest distance the rover truly travelled from there while the pose was stale.
@@ -202,7 +203,7 @@ impl PausedLocalisation {
 }
 
 impl hal::Localization for PausedLocalisation {
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
         if self.paused() {
             if let Some(last) = self.last {
                 return Ok(last);
@@ -217,7 +218,7 @@ impl hal::Localization for PausedLocalisation {
 
 impl hal::OmniDrive for PausedLocalisation {
     fn command(&mut self, twist: hal::Twist2) -> Result<(), HalError> {
-        let age = self.last.map_or(0.0, |(_, t)| self.lab.now_s() - t);
+        let age = self.last.map_or(0.0, |p| p.age_s(self.lab.now_s()));
         if twist != hal::Twist2::default() && age > 0.2 + 1e-9 {
             self.stale_motion_commands += 1;
         }

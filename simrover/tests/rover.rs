@@ -3,6 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
+use hal::Stamped;
 use hal::{ArmCamera, Clock, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp};
 use rand::SeedableRng;
 use simrover::{FaultConfig, MarsLab, SimConfig, SimError};
@@ -156,7 +157,10 @@ fn localisation_noise_has_the_configured_standard_deviation() {
     let n = 4000;
     let (mut sx, mut sxx, mut stt) = (0.0, 0.0, 0.0);
     for _ in 0..n {
-        let (p, stamp) = lab.pose().unwrap();
+        let Stamped {
+            value: p,
+            stamp_s: stamp,
+        } = lab.pose().unwrap();
         assert_eq!(stamp, lab.now_s());
         let ex = p.x_m - truth.x_m;
         sx += ex;
@@ -186,7 +190,7 @@ fn the_same_seed_gives_the_same_run() {
                 wz_radps: 0.2,
             });
             lab.wait(0.1).unwrap();
-            trace.push(lab.pose().unwrap().0);
+            trace.push(lab.pose().unwrap().value);
         }
         let _ = lab.set_uv(true);
         let frame = lab.capture().ok().map(|f| f.data);
@@ -266,15 +270,15 @@ fn localisation_jumps_are_degraded_data_not_errors() {
     config.faults.jump_duration_s = 1.0;
     let mut lab = open_lab(config, 12, 0.5);
     let truth = lab.true_pose();
-    let (a, _) = lab.pose().unwrap();
+    let a = lab.pose().unwrap().value;
     let offset = (a.x_m - truth.x_m).hypot(a.y_m - truth.y_m);
     assert!(offset > 1e-3, "{offset}");
     // The same offset for the jump's duration.
     lab.wait(0.5).unwrap();
-    let (b, _) = lab.pose().unwrap();
+    let b = lab.pose().unwrap().value;
     assert!((b.x_m - a.x_m).abs() < 1e-12 && (b.y_m - a.y_m).abs() < 1e-12);
     lab.wait(0.6).unwrap();
-    let (c, _) = lab.pose().unwrap();
+    let c = lab.pose().unwrap().value;
     assert!(
         (c.x_m - a.x_m).abs() > 1e-9,
         "a new jump after the first ended"

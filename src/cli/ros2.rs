@@ -306,7 +306,10 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
         if sim_now >= next_pose {
             next_pose += 1.0 / args.pose_hz;
             match lab.pose() {
-                Ok((pose, stamp)) => {
+                Ok(hal::Stamped {
+                    value: pose,
+                    stamp_s: stamp,
+                }) => {
                     if let Err(e) = device.publish_pose(pose, stamp) {
                         tracing::warn!("pose: {e}");
                     }

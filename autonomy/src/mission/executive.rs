@@ -12,6 +12,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use hal::Stamped;
 use hal::{ArmCamera, CameraModel, Frame, HalError, OccupancyGrid, Pose2, Rover};
 use perception::{rock_ground_positions, uv_level, PerceptionError, RockSegmenter};
 
@@ -708,7 +709,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
 
     // Localise and settle on the nearest safe lattice pose (free of charge).
     let here = match rover.pose() {
-        Ok((pose, _)) if pose.is_finite() => pose,
+        Ok(Stamped { value: pose, .. }) if pose.is_finite() => pose,
         Ok(_) => {
             let end = MissionEnd::HalFailure(HardwareFailure::NonFinitePose);
             let start = GridPose {
@@ -795,7 +796,7 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
         let from = lattice;
         lattice = next;
         let observed_from = match rover.pose() {
-            Ok((p, _)) if p.is_finite() => p,
+            Ok(Stamped { value: p, .. }) if p.is_finite() => p,
             Ok(_) => break MissionEnd::HalFailure(HardwareFailure::NonFinitePose),
             Err(e) => break MissionEnd::HalFailure(HardwareFailure::Hal(e)),
         };

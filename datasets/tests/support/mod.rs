@@ -35,7 +35,7 @@ pub fn record_lab(
     let mut rover = Recorder::create(path, lab, options).unwrap();
     let mut frames = Vec::new();
     let mut poses = Vec::new();
-    poses.push(rover.pose().unwrap().0);
+    poses.push(rover.pose().unwrap().value);
     frames.push(rover.capture().unwrap());
     rover.set_uv(true).unwrap();
     frames.push(rover.capture().unwrap());
@@ -50,7 +50,7 @@ pub fn record_lab(
             })
             .unwrap();
         rover.wait(0.5).unwrap();
-        poses.push(rover.pose().unwrap().0);
+        poses.push(rover.pose().unwrap().value);
         frames.push(rover.capture().unwrap());
     }
     rover.stop().unwrap();

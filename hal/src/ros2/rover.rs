@@ -15,7 +15,7 @@ use ros2_client::{Client, Publisher, Subscription};
 
 use crate::error::HalError;
 use crate::frame::{CameraModel, Frame};
-use crate::geometry::{Pose2, Twist2};
+use crate::geometry::{Pose2, Stamped, Twist2};
 use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
 
 use super::config::{LampInterface, PoseStamp, PoseType, Ros2Config};
@@ -494,14 +494,14 @@ impl OmniDrive for Ros2Rover {
 }
 
 impl Localization for Ros2Rover {
-    fn pose(&mut self) -> Result<(Pose2, f64), HalError> {
+    fn pose(&mut self) -> Result<Stamped<Pose2>, HalError> {
         self.poll();
         let deadline = Instant::now() + Duration::from_secs_f64(self.config.pose_timeout_s);
         loop {
             if let Some((pose, at)) = self.latest_pose {
                 if at.elapsed().as_secs_f64() <= self.config.pose_timeout_s {
                     let stamp = self.now_s() - at.elapsed().as_secs_f64();
-                    return Ok((pose, stamp));
+                    return Ok(Stamped::new(pose, stamp));
                 }
             }
             if Instant::now() >= deadline {
@@ -523,7 +523,7 @@ impl Clock for Ros2Rover {
         self.start.elapsed().as_secs_f64()
     }
 
-    /// Sleeps `dt_s`, looking at the subscriptions every [`POLL_PERIOD`] meanwhile, so that
+    /// Sleeps `dt_s`, looking at the subscriptions every `POLL_PERIOD` (20 ms) meanwhile, so that
     /// no message is pushed out of a full queue unchecked.
     fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
         let Some(total) = (dt_s >= 0.0)
