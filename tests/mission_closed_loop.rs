@@ -4,9 +4,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use autonomy::mission::{
-    run_mission, HardwareFailure, MissionConfig, MissionEnd, MissionLog, MissionSetup,
+    run_mission, HardwareFailure, MissionConfig, MissionEnd, MissionLog, MissionSetup, MissionSite,
 };
-use autonomy::occupancy::{KeepOut, SafetyMap};
+use autonomy::occupancy::KeepOut;
 use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
@@ -29,30 +29,23 @@ fn faulty() -> SimConfig {
 /// A lab for `seed` and a mission set up on it, the rover teleported to a safe lattice pose.
 fn prepare(sim: &SimConfig, config: &MissionConfig, seed: u64) -> (MarsLab, MissionSetup) {
     let mut lab = MarsLab::new(sim.clone(), seed).unwrap();
-    let keep_out = lab
-        .rocks()
-        .iter()
-        .filter(|r| r.valuable)
-        .map(|r| KeepOut {
-            x_m: r.centre_m.0,
-            y_m: r.centre_m.1,
-            radius_m: r.radius_m,
-        })
-        .collect();
-    let safety = SafetyMap {
-        grid: lab.occupancy().clone(),
-        keep_out,
-        clearance_m: lab.rover_radius_m() + config.localisation_margin_m,
+    let site = MissionSite {
+        occupancy: lab.occupancy().clone(),
+        keep_out: lab
+            .rocks()
+            .iter()
+            .filter(|r| r.valuable)
+            .map(|r| KeepOut {
+                x_m: r.centre_m.0,
+                y_m: r.centre_m.1,
+                radius_m: r.radius_m,
+            })
+            .collect(),
+        arena_m: lab.arena_m(),
+        rover_radius_m: lab.rover_radius_m(),
     };
-    let setup = MissionSetup::new(
-        config.clone(),
-        &mars_network().unwrap(),
-        safety,
-        lab.model(),
-        lab.arena_m(),
-        None,
-    )
-    .unwrap();
+    let setup = MissionSetup::for_rover(config.clone(), &mars_network().unwrap(), site, &lab, None)
+        .unwrap();
     let mut rng = PlanRng::seed_from_u64(derive_seed(seed, &[1]));
     let start = (0..1000)
         .find_map(|_| {

@@ -6,14 +6,12 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context as _};
-use autonomy::mission::MissionSetup;
-use autonomy::occupancy::SafetyMap;
+use autonomy::mission::{MissionSetup, MissionSite};
 use clap::{Args, Subcommand};
 use datasets::msgs::RosMsg;
 use datasets::{
     evaluate, export, read_log, CameraSettings, DatasetError, LogContents, LogInfo, Replay, Topics,
 };
-use hal::OccupancyGrid;
 use knowledge::mars_network;
 use simrover::LocationType;
 use studies::mars::Sensor;
@@ -337,23 +335,11 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
             .input()
         }
     };
+    // Offline there is no driving: the site is the open arena, the camera the log's.
     let camera = hal::ArmCamera::model(&replay);
-    // Offline there is no driving: the safety map only has to cover the arena.
-    let resolution = 0.1;
-    let (w, h) = (
-        (arena.0 / resolution).ceil() as usize,
-        (arena.1 / resolution).ceil() as usize,
-    );
-    let grid = OccupancyGrid::new(resolution, 0.0, 0.0, w, h, vec![false; w * h])
-        .map_err(|e| anyhow!("{e}"))
-        .input()?;
-    let safety = SafetyMap {
-        grid,
-        keep_out: Vec::new(),
-        clearance_m: 0.0,
-    };
+    let site = MissionSite::open(arena).input()?;
     let net = mars_network().runtime()?;
-    let setup = MissionSetup::new(file.mission.clone(), &net, safety, camera, arena, None)
+    let setup = MissionSetup::for_rover(file.mission.clone(), &net, site, &replay, None)
         .with_context(|| format!("setting up the evaluation of {}", args.file.display()))
         .input()?;
     let report = evaluate(&mut replay, &setup);

@@ -134,6 +134,37 @@ pub struct MissionSite {
     pub rover_radius_m: f64,
 }
 
+impl MissionSite {
+    /// An arena of `arena_m` (x, y) metres with nothing in it and a rover of no size: the site of
+    /// an offline evaluation of recorded frames, where nothing is driven.
+    pub fn open(arena_m: (f64, f64)) -> Result<Self, MissionError> {
+        let resolution = 0.1;
+        let cells = |m: f64| (m / resolution).ceil();
+        let (w, h) = (cells(arena_m.0), cells(arena_m.1));
+        if !(w >= 1.0 && h >= 1.0 && w * h <= 1e8) {
+            return Err(MissionError::Config {
+                key: "arena",
+                reason: format!(
+                    "{} m x {} m is not a size an open site can map",
+                    arena_m.0, arena_m.1
+                ),
+            });
+        }
+        let (w, h) = (w as usize, h as usize);
+        let occupancy = OccupancyGrid::new(resolution, 0.0, 0.0, w, h, vec![false; w * h])
+            .map_err(|e| MissionError::Config {
+                key: "arena",
+                reason: e.to_string(),
+            })?;
+        Ok(Self {
+            occupancy,
+            keep_out: Vec::new(),
+            arena_m,
+            rover_radius_m: 0.0,
+        })
+    }
+}
+
 impl MissionSetup {
     /// Builds the mission for `rover` at `site`: the safety map dilated by the rover's radius and
     /// the localisation margin, and the lattice, footprints and registration from the camera
