@@ -8,9 +8,9 @@ use planning::belief::{entropy, KernelConfig};
 use planning::{InfoDomain, PlanRng};
 use rand::SeedableRng;
 use studies::mars::{
-    run_mission, run_study, study_map, GridPose, MarsAction, MarsConfig, MarsDomain, MarsModel,
-    MarsObservation, MarsPolicy, MarsSetting, MarsWorld, Motion, PolicyKind, RockSighting, Sensor,
-    StudyPlan,
+    run_mission, run_study, study_map, CellIndex, GridPose, MarsAction, MarsConfig, MarsDomain,
+    MarsModel, MarsObservation, MarsPolicy, MarsSetting, MarsWorld, Motion, PolicyKind,
+    RockSighting, Sensor, StudyPlan,
 };
 
 fn setting_with(config: MarsConfig) -> MarsSetting {
@@ -69,7 +69,7 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
     let net = mars_network().unwrap();
     let mut belief = s.prior_belief();
     // One rock seen twice, another once, and two UV readings, all in cell 5 * 32 + 7.
-    let cell = 5 * 32 + 7;
+    let cell = CellIndex(5 * 32 + 7);
     let pose = GridPose {
         x: 7,
         y: 5,
@@ -141,7 +141,7 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
     let mut expected: Vec<f64> = (0..3).map(|k| uv[k] * r1[k] * r2[k]).collect();
     let sum: f64 = expected.iter().sum();
     expected.iter_mut().for_each(|x| *x /= sum);
-    let got = belief.probabilities(cell as usize);
+    let got = belief.probabilities(cell.index());
     for k in 0..3 {
         assert!(
             (got[k] - expected[k]).abs() < 1e-12,
@@ -150,7 +150,7 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
     }
     // Nothing leaks to a neighbour with a local kernel.
     assert_eq!(
-        belief.probabilities(cell as usize + 1),
+        belief.probabilities(cell.index() + 1),
         &s.prior_belief().probabilities(0).clone()
     );
 }
@@ -159,14 +159,14 @@ fn belief_of_a_cell_is_the_exact_posterior_when_the_kernel_is_local() {
 fn kernel_spreads_a_uv_reading_with_tempered_weights() {
     let s = setting();
     let mut belief = s.prior_belief();
-    let cell = 10 * 32 + 10;
+    let cell = CellIndex(10 * 32 + 10);
     belief.update(
         &MarsObservation::Uv { cell, reading: 2 },
         &s.model,
         &s.footprints,
     );
-    let centre = *belief.probabilities(cell as usize);
-    let side = *belief.probabilities(cell as usize + 1);
+    let centre = *belief.probabilities(cell.index());
+    let side = *belief.probabilities(cell.index() + 1);
     // The neighbour at distance 1 gets the message to the power exp(-1/2).
     let w = (-0.5f64).exp();
     let mut expect: Vec<f64> = centre.iter().map(|p| (p * 3.0).powf(w)).collect();
@@ -179,7 +179,7 @@ fn kernel_spreads_a_uv_reading_with_tempered_weights() {
         );
     }
     assert_eq!(
-        belief.probabilities(cell as usize + 3),
+        belief.probabilities(cell.index() + 3),
         s.prior_belief().probabilities(0)
     );
 }

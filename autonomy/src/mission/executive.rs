@@ -21,8 +21,8 @@ use super::registry::{MapPlacement, RockRegistry};
 use crate::occupancy::{KeepOut, SafetyMap};
 use knowledge::BayesNet;
 use studies::mars::{
-    GridPose, MarsAction, MarsBelief, MarsConfig, MarsDomain, MarsModel, MarsObservation,
-    MarsPolicy, MarsSetting, Motion, RockSighting, Sensor,
+    CellIndex, GridPose, MarsAction, MarsBelief, MarsConfig, MarsDomain, MarsModel,
+    MarsObservation, MarsPolicy, MarsSetting, Motion, RockSighting, Sensor,
 };
 
 /// Why a mission cannot be set up.
@@ -381,7 +381,7 @@ impl MissionSetup {
         let bx = (((x_m - cx as f64 * c) / rock).floor() as i64).clamp(0, side - 1);
         let by = (((y_m - cy as f64 * c) / rock).floor() as i64).clamp(0, side - 1);
         Some(MapPlacement {
-            cell: (cy * g + cx) as u32,
+            cell: CellIndex((cy * g + cx) as u32),
             bit: (by * side + bx) as u16,
         })
     }
@@ -680,7 +680,7 @@ pub fn perceive_frame(
                     .setting
                     .uv_cell(lattice)
                     .map(|cell| MarsObservation::Uv {
-                        cell: cell as u32,
+                        cell: CellIndex(cell as u32),
                         reading: level,
                     }),
             })

@@ -4,17 +4,19 @@
 
 use std::collections::HashMap;
 
+use studies::mars::CellIndex;
+
 /// Known rocks by location cell, with their world positions.
 #[derive(Debug, Clone, Default)]
 pub struct RockRegistry {
-    by_cell: HashMap<u32, Vec<(u16, f64, f64)>>,
+    by_cell: HashMap<CellIndex, Vec<(u16, f64, f64)>>,
 }
 
 /// Where a ground point falls on the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapPlacement {
     /// Location cell.
-    pub cell: u32,
+    pub cell: CellIndex,
     /// Rock cell within it.
     pub bit: u16,
 }
@@ -57,7 +59,7 @@ impl RockRegistry {
         place: impl Fn(f64, f64) -> Option<MapPlacement>,
     ) -> Option<MapPlacement> {
         let here = place(x_m, y_m)?;
-        let (cx, cy) = (here.cell % grid_width, here.cell / grid_width);
+        let (cx, cy) = (here.cell.0 % grid_width, here.cell.0 / grid_width);
         let mut best: Option<(f64, MapPlacement)> = None;
         for dy in -1i64..=1 {
             for dx in -1i64..=1 {
@@ -65,7 +67,7 @@ impl RockRegistry {
                 if nx < 0 || ny < 0 || nx >= i64::from(grid_width) {
                     continue;
                 }
-                let cell = (ny * i64::from(grid_width) + nx) as u32;
+                let cell = CellIndex((ny * i64::from(grid_width) + nx) as u32);
                 for &(bit, rx, ry) in self.by_cell.get(&cell).into_iter().flatten() {
                     let d = (rx - x_m).hypot(ry - y_m);
                     if d <= radius_m && best.is_none_or(|(bd, _)| d < bd) {
@@ -100,7 +102,7 @@ mod tests {
             ((y - f64::from(cy) * 0.4) / 0.02) as u16,
         );
         Some(MapPlacement {
-            cell: cy * 10 + cx,
+            cell: CellIndex(cy * 10 + cx),
             bit: by * 20 + bx,
         })
     }

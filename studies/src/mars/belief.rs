@@ -174,7 +174,7 @@ impl MarsBelief {
                 }
                 let mut state = model.rock_template.state();
                 for sighting in rocks {
-                    let key = (u64::from(sighting.cell) << 16) | u64::from(sighting.bit);
+                    let key = (u64::from(sighting.cell.0) << 16) | u64::from(sighting.bit);
                     let rock = self.rocks.entry(key).or_insert_with(|| RockBelief {
                         lambda: model
                             .features
@@ -207,11 +207,11 @@ impl MarsBelief {
                         *d = n - o;
                     }
                     rock.log_message = new;
-                    deltas.push((sighting.cell as usize, delta));
+                    deltas.push((sighting.cell.index(), delta));
                 }
             }
             MarsObservation::Uv { cell, reading } => {
-                let cell = *cell as usize;
+                let cell = cell.index();
                 self.uv_reads[cell] = self.uv_reads[cell].saturating_add(1);
                 let u = usize::from(*reading);
                 let lam = &mut self.lambda_b[cell * self.nb..(cell + 1) * self.nb];

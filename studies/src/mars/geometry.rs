@@ -9,6 +9,23 @@ use serde::{Deserialize, Serialize};
 
 use super::config::MarsConfig;
 
+/// A location cell of the grid, row-major: `y * grid_cells + x`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct CellIndex(pub u32);
+
+impl CellIndex {
+    /// The index into per-cell tables.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl std::fmt::Display for CellIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "cell {}", self.0)
+    }
+}
+
 /// A robot pose on the location grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct GridPose {

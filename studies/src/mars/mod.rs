@@ -26,7 +26,7 @@ pub use experiment::{
     BaselineComparison, BudgetSummary, PolicyFigures, StudyPlan, TrialRecord,
 };
 pub use fixed::FixedPlanner;
-pub use geometry::{Footprints, GridPose, MarsAction, Motion, Sensor};
+pub use geometry::{CellIndex, Footprints, GridPose, MarsAction, Motion, Sensor};
 pub use mission::{run_mission, MarsPolicy, MissionOutcome, PolicyKind};
 pub use model::{MarsModel, MarsModelError, LOCATION_TYPES, MAX_FEATURES};
 pub use rooms::{Walls, WorldKind};

@@ -5,7 +5,7 @@
 use rand::Rng;
 
 use super::config::MarsConfig;
-use super::geometry::{Footprints, GridPose};
+use super::geometry::{CellIndex, Footprints, GridPose};
 use super::model::{MarsModel, LOCATION_TYPES, MAX_FEATURES};
 use planning::PlanRng;
 
@@ -24,7 +24,7 @@ pub struct Rock {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RockSighting {
     /// The location cell holding the rock.
-    pub cell: u32,
+    pub cell: CellIndex,
     /// Its rock cell within that location cell.
     pub bit: u16,
     /// The observed level of each feature (states of `Z_k`).
@@ -44,7 +44,7 @@ pub enum MarsObservation {
     /// A UV reading of the robot's cell.
     Uv {
         /// The cell read.
-        cell: u32,
+        cell: CellIndex,
         /// The reading (a state of `U`).
         reading: u8,
     },
@@ -209,7 +209,7 @@ impl MarsWorld {
                     z[k] = sample_index(rng, &f.observation[fv * f.nz..(fv + 1) * f.nz]) as u8;
                 }
                 rocks.push(RockSighting {
-                    cell: cell as u32,
+                    cell: CellIndex(cell as u32),
                     bit: rock.bit,
                     z,
                 });
@@ -231,7 +231,7 @@ impl MarsWorld {
             &model.reading_given_uv[b * model.nu..(b + 1) * model.nu],
         ) as u8;
         Some(MarsObservation::Uv {
-            cell: cell as u32,
+            cell: CellIndex(cell as u32),
             reading,
         })
     }
