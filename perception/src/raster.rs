@@ -199,8 +199,13 @@ pub fn read_frame(path: &Path) -> Result<Frame, PerceptionError> {
         });
     }
     let buf = Vector::<u8>::from_slice(&bytes);
-    let mat = opencv::imgcodecs::imdecode(&buf, opencv::imgcodecs::IMREAD_UNCHANGED)
-        .cv("image decoding")?;
+    let mat =
+        opencv::imgcodecs::imdecode(&buf, opencv::imgcodecs::IMREAD_UNCHANGED).map_err(|e| {
+            PerceptionError::Decode {
+                path: path.to_path_buf(),
+                detail: format!("the decoder refused it: {}", e.message),
+            }
+        })?;
     if mat.empty() || mat.rows() <= 0 || mat.cols() <= 0 {
         return Err(PerceptionError::Decode {
             path: path.to_path_buf(),
