@@ -13,8 +13,9 @@ use knowledge::{mars_network, mvp_network};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use simrover::SimConfig;
+use studies::experiment::StudyPlan;
 use studies::mars::{MarsConfig, MarsModel, MarsSetting};
-use studies::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting, MvpStudyPlan};
+use studies::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting};
 
 /// Numbers for the `Number` mutation: beyond every integer type, huge, tiny, negative, not
 /// numbers, and sizes that allocated gigabytes before they were bounded.
@@ -132,16 +133,15 @@ fn load_mvp(text: &str) -> Result<(), String> {
     if budget > 400 {
         return Ok(());
     }
-    let plan = MvpStudyPlan {
+    let plan = StudyPlan {
         maps: 1,
         budgets: vec![budget],
         policies: vec![MvpPolicyKind::Greedy],
         seed: 7,
-        terrain_prior: None,
-        dirichlet_prior: None,
     };
-    let trials = run_mvp_study(&setting, &plan, &|| {}).map_err(|e| e.to_string())?;
-    assert!(trials[0].spent <= budget, "{trials:?}");
+    let trials =
+        run_mvp_study(&setting, MvpPriors::default(), &plan, &|| {}).map_err(|e| e.to_string())?;
+    assert!(trials[0].outcome.spent <= budget, "{trials:?}");
     Ok(())
 }
 

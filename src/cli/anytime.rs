@@ -13,8 +13,10 @@ use std::time::Instant;
 use anyhow::{anyhow, Context as _};
 use clap::Args;
 use knowledge::{mars_network, mvp_network};
-use studies::mars::{run_study, MarsConfig, MarsModel, MarsSetting, PolicyKind, StudyPlan};
-use studies::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting, MvpStudyPlan};
+use planning::{ImctsConfig, MctsConfig};
+use studies::experiment::{StudyPlan, Trial};
+use studies::mars::{run_study, MarsConfig, MarsModel, MarsSetting, MarsTrial, PolicyKind};
+use studies::mvp::{run_mvp_study, MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, MvpTrial};
 use studies::stats::summary;
 
 use super::experiment::trial_bar;
@@ -81,6 +83,36 @@ fn parse_list(flag: &str, text: &str) -> anyhow::Result<Vec<f64>> {
     Ok(out)
 }
 
+/// Stops both searches at the time limit alone.
+fn stop_at_time_limit(mcts: &mut MctsConfig, imcts: &mut ImctsConfig, limit_s: Option<f64>) {
+    mcts.iterations = 0;
+    mcts.time_limit_s = limit_s;
+    imcts.iterations = 0;
+    imcts.time_limit_s = limit_s;
+}
+
+/// The point of one planner and compute setting: mean gain and measured time per decision.
+fn point<P, D>(
+    study: &'static str,
+    planner: &'static str,
+    setting: f64,
+    trials: &[Trial<P, D>],
+    decisions: impl Fn(&Trial<P, D>) -> u32,
+) -> Point {
+    let decisions: u32 = trials.iter().map(decisions).sum();
+    let time: f64 = trials.iter().map(|t| t.outcome.planning_time_s).sum();
+    let gains: Vec<f64> = trials.iter().map(|t| t.outcome.info_gain).collect();
+    let s = summary(&gains);
+    Point {
+        study,
+        planner,
+        setting,
+        ms: 1000.0 * time / f64::from(decisions.max(1)),
+        gain: s.mean,
+        sd: s.sd,
+    }
+}
+
 pub fn planners(args: &PlannersArgs) -> Result<(), Failure> {
     let limits = parse_list("--ms", &args.ms).input()?;
     let samples = parse_list("--greedy-samples", &args.greedy_samples).input()?;
@@ -107,17 +139,11 @@ pub fn planners(args: &PlannersArgs) -> Result<(), Failure> {
     for &ms in &limits {
         let s = Some(ms / 1000.0);
         let mut c = MarsConfig::default();
-        c.imcts.iterations = 0;
-        c.imcts.time_limit_s = s;
-        c.mcts.iterations = 0;
-        c.mcts.time_limit_s = s;
+        stop_at_time_limit(&mut c.mcts, &mut c.imcts, s);
         mars_runs.push(("imcts", ms, c.clone(), PolicyKind::Imcts));
         mars_runs.push(("mcts", ms, c, PolicyKind::Mcts));
         let mut c = MvpConfig::default();
-        c.imcts.iterations = 0;
-        c.imcts.time_limit_s = s;
-        c.mcts.iterations = 0;
-        c.mcts.time_limit_s = s;
+        stop_at_time_limit(&mut c.mcts, &mut c.imcts, s);
         mvp_runs.push(("imcts", ms, c.clone(), MvpPolicyKind::Imcts));
         mvp_runs.push(("mcts", ms, c, MvpPolicyKind::Mcts));
     }
@@ -141,48 +167,25 @@ pub fn planners(args: &PlannersArgs) -> Result<(), Failure> {
             policies: vec![kind],
             seed: args.seed,
         };
-        let records = pool.install(|| run_study(&setting, &plan, &|| bar.inc(1)));
-        let decisions: u32 = records
-            .iter()
-            .map(|r| r.camera_actions + r.uv_actions)
-            .sum();
-        let time: f64 = records.iter().map(|r| r.planning_time_s).sum();
-        let gains: Vec<f64> = records.iter().map(|r| r.info_gain).collect();
-        let s = summary(&gains);
-        points.push(Point {
-            study: "mars",
-            planner,
-            setting: setting_value,
-            ms: 1000.0 * time / f64::from(decisions.max(1)),
-            gain: s.mean,
-            sd: s.sd,
-        });
+        let trials = pool.install(|| run_study(&setting, &plan, &|| bar.inc(1)));
+        let decisions =
+            |t: &MarsTrial| t.outcome.detail.camera_actions + t.outcome.detail.uv_actions;
+        points.push(point("mars", planner, setting_value, &trials, decisions));
     }
     for (planner, setting_value, config, kind) in mvp_runs {
         let setting = MvpSetting::new(config, mvp_net.clone()).input()?;
-        let plan = MvpStudyPlan {
+        let plan = StudyPlan {
             maps: args.maps,
             budgets: vec![args.mvp_budget],
             policies: vec![kind],
             seed: args.seed,
-            terrain_prior: None,
-            dirichlet_prior: None,
         };
-        let records = pool
-            .install(|| run_mvp_study(&setting, &plan, &|| bar.inc(1)))
+        let priors = MvpPriors::default();
+        let trials = pool
+            .install(|| run_mvp_study(&setting, priors, &plan, &|| bar.inc(1)))
             .input()?;
-        let decisions: u32 = records.iter().map(|r| r.moves + r.nss_readings).sum();
-        let time: f64 = records.iter().map(|r| r.planning_time_s).sum();
-        let gains: Vec<f64> = records.iter().map(|r| r.info_gain).collect();
-        let s = summary(&gains);
-        points.push(Point {
-            study: "mvp",
-            planner,
-            setting: setting_value,
-            ms: 1000.0 * time / f64::from(decisions.max(1)),
-            gain: s.mean,
-            sd: s.sd,
-        });
+        let decisions = |t: &MvpTrial| t.outcome.detail.moves + t.outcome.detail.nss_readings;
+        points.push(point("mvp", planner, setting_value, &trials, decisions));
     }
     bar.finish_and_clear();
 

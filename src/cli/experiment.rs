@@ -1,4 +1,5 @@
-//! `continuum experiment mars`: the paper's Mars simulation study.
+//! `continuum experiment mars` and `continuum experiment mvp`: the paper's simulation studies,
+//! both run, written and printed by one pipeline over `studies::experiment`.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -8,14 +9,11 @@ use anyhow::{anyhow, bail, Context as _};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
-use studies::mars::{
-    run_study, summarize, summary_markdown, MarsConfig, MarsModel, MarsSetting, PolicyKind,
-    StudyPlan, TrialRecord, WorldKind,
+use studies::experiment::{
+    run_trials, Column, Metric, Report, Study as _, StudyPlan, StudyPolicy, Trial,
 };
-use studies::mvp::{
-    check_mvp_plan, mvp_summary_markdown, run_mvp_study, MvpConfig, MvpPolicyKind, MvpSetting,
-    MvpStudyPlan, MvpTrial,
-};
+use studies::mars::{MarsConfig, MarsModel, MarsSetting, MarsStudy, PolicyKind, WorldKind};
+use studies::mvp::{MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, MvpStudy};
 
 use super::values::{
     count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,
@@ -138,64 +136,101 @@ pub(super) fn trial_bar(total: u64) -> ProgressBar {
     bar
 }
 
-/// What the plots need of a trial record of any study.
-pub(super) trait Trial {
-    fn budget(&self) -> u32;
-    fn policy_name(&self) -> &'static str;
-    fn info_gain(&self) -> f64;
-    fn recognition(&self) -> f64;
+/// Runs a study's plan on `jobs` threads (all cores by default), writes `trials.csv`,
+/// `summary.md`, `info_gain.png` and `recognition.png` into `out`, and prints the summary.
+fn run_experiment<S>(
+    study: &S,
+    plan: &StudyPlan<S::Policy>,
+    jobs: Option<usize>,
+    out: &Path,
+) -> Result<(), Failure>
+where
+    S: Report,
+    S::Error: std::error::Error + Send + Sync + 'static,
+{
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("creating {}", out.display()))
+        .runtime()?;
+    let bar = trial_bar(plan.trials() as u64);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .runtime()?;
+    let started = Instant::now();
+    let trials = pool
+        .install(|| run_trials(study, plan, &|| bar.inc(1)))
+        .runtime()?;
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    let md = study.summary_markdown(plan, &trials);
+    write_outputs(out, S::COLUMNS, S::NAME, plan, &trials, &md)?;
+    writeln!(
+        std::io::stdout().lock(),
+        "{} trials in {wall_s:.1} s; results in {}",
+        trials.len(),
+        out.display()
+    )
+    .runtime()?;
+    Ok(())
 }
 
-impl Trial for TrialRecord {
-    fn budget(&self) -> u32 {
-        self.budget
-    }
-    fn policy_name(&self) -> &'static str {
-        self.policy.name()
-    }
-    fn info_gain(&self) -> f64 {
-        self.info_gain
-    }
-    fn recognition(&self) -> f64 {
-        self.recognition
-    }
+/// Writes `trials.csv`, `summary.md`, `info_gain.png` and `recognition.png` into `out` (plots
+/// titled by `study`), and prints the summary.
+pub(super) fn write_outputs<P: StudyPolicy, D>(
+    out: &Path,
+    columns: &[Column<D>],
+    study: &str,
+    plan: &StudyPlan<P>,
+    trials: &[Trial<P, D>],
+    md: &str,
+) -> Result<(), Failure> {
+    write_trials(&out.join("trials.csv"), columns, trials).runtime()?;
+    let md_path = out.join("summary.md");
+    std::fs::write(&md_path, md)
+        .with_context(|| format!("writing {}", md_path.display()))
+        .runtime()?;
+    study_plots(out, study, &plan.budgets, &plan.policies, trials).runtime()?;
+    writeln!(std::io::stdout().lock(), "{md}").runtime()?;
+    Ok(())
 }
 
-impl Trial for MvpTrial {
-    fn budget(&self) -> u32 {
-        self.budget
+/// Writes `trials.csv`: a header of the columns, then one row per trial.
+fn write_trials<P: StudyPolicy, D>(
+    path: &Path,
+    columns: &[Column<D>],
+    trials: &[Trial<P, D>],
+) -> anyhow::Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    w.write_record(columns.iter().map(Column::header))?;
+    for t in trials {
+        w.write_record(columns.iter().map(|c| c.value(t)))?;
     }
-    fn policy_name(&self) -> &'static str {
-        self.policy.name()
-    }
-    fn info_gain(&self) -> f64 {
-        self.info_gain
-    }
-    fn recognition(&self) -> f64 {
-        self.recognition
-    }
+    w.flush()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
 }
 
 /// Writes `info_gain.png` and `recognition.png`: one group per budget, one box per policy.
-pub(super) fn study_plots<R: Trial>(
+fn study_plots<P: StudyPolicy, D>(
     out: &Path,
     study: &str,
     budgets: &[u32],
-    policies: &[&'static str],
-    records: &[R],
+    policies: &[P],
+    trials: &[Trial<P, D>],
 ) -> anyhow::Result<()> {
-    for (file, title, y_label, value_of) in [
+    for (file, title, y_label, metric) in [
         (
             "info_gain.png",
             "information gain",
             "information gain (nats)",
-            R::info_gain as fn(&R) -> f64,
+            Metric::InfoGain,
         ),
         (
             "recognition.png",
             "recognition score",
             "mean belief in the true class",
-            R::recognition,
+            Metric::Recognition,
         ),
     ] {
         let groups: Vec<BoxGroup> = budgets
@@ -205,12 +240,12 @@ pub(super) fn study_plots<R: Trial>(
                 series: policies
                     .iter()
                     .map(|&p| {
-                        let values = records
+                        let values = trials
                             .iter()
-                            .filter(|r| r.budget() == b && r.policy_name() == p)
-                            .map(value_of)
+                            .filter(|t| t.budget == b && t.policy == p)
+                            .map(|t| metric.of(t))
                             .collect();
-                        (p.to_string(), values)
+                        (p.name().to_string(), values)
                     })
                     .collect(),
             })
@@ -247,14 +282,21 @@ fn parse_budgets(text: &str) -> anyhow::Result<Vec<u32>> {
     Ok(budgets)
 }
 
-fn parse_policies(text: &str) -> anyhow::Result<Vec<PolicyKind>> {
+/// Parses a comma-separated list of policy names, each once, in the order given.
+pub(super) fn parse_policies<P: StudyPolicy>(text: &str) -> anyhow::Result<Vec<P>> {
     let mut policies = Vec::new();
     for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let p = PolicyKind::parse(name).ok_or_else(|| {
-            anyhow!(
-                "--policies: unknown policy `{name}` (known: random, fixed, greedy, mcts, imcts)"
-            )
-        })?;
+        let p = P::ALL
+            .iter()
+            .copied()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| {
+                let known: Vec<&str> = P::ALL.iter().map(|p| p.name()).collect();
+                anyhow!(
+                    "--policies: unknown policy `{name}` (known: {})",
+                    known.join(", ")
+                )
+            })?;
         if !policies.contains(&p) {
             policies.push(p);
         }
@@ -265,25 +307,28 @@ fn parse_policies(text: &str) -> anyhow::Result<Vec<PolicyKind>> {
     Ok(policies)
 }
 
-/// Reads a study configuration file; unknown keys and bad values name the file.
-pub fn load_config(path: &Path) -> anyhow::Result<MarsConfig> {
+/// A study's configuration: read from its file (unknown keys and bad values name the file), or
+/// the defaults without one.
+fn load_config<C, E>(path: Option<&Path>, validate: fn(&C) -> Result<(), E>) -> anyhow::Result<C>
+where
+    C: serde::de::DeserializeOwned + Default,
+    E: std::error::Error + Send + Sync + 'static,
+{
+    let Some(path) = path else {
+        return Ok(C::default());
+    };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    let config: MarsConfig =
+    let config: C =
         toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
-    config
-        .validate()
-        .with_context(|| format!("configuration {}", path.display()))?;
+    validate(&config).with_context(|| format!("configuration {}", path.display()))?;
     Ok(config)
 }
 
 fn mars(args: &MarsArgs) -> Result<(), Failure> {
     let budgets = parse_budgets(&args.budgets).input()?;
-    let policies = parse_policies(&args.policies).input()?;
-    let mut config = match &args.config {
-        Some(path) => load_config(path).input()?,
-        None => MarsConfig::default(),
-    };
+    let policies = parse_policies::<PolicyKind>(&args.policies).input()?;
+    let mut config = load_config(args.config.as_deref(), MarsConfig::validate).input()?;
     if let Some(n) = args.iterations {
         config.mcts.iterations = n;
     }
@@ -303,7 +348,6 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
     let model = MarsModel::new(&net)
         .with_context(|| format!("knowledge network `{}`", net.name()))
         .input()?;
-    let iterations = config.mcts.iterations;
     let setting = MarsSetting::new(config, model).input()?;
     let plan = StudyPlan {
         maps: args.maps,
@@ -311,97 +355,7 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
         policies,
         seed: args.seed,
     };
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
-        .runtime()?;
-
-    let bar = trial_bar((plan.maps * plan.budgets.len() * plan.policies.len()) as u64);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .runtime()?;
-    let started = Instant::now();
-    let records = pool.install(|| run_study(&setting, &plan, &|| bar.inc(1)));
-    bar.finish_and_clear();
-    let wall_s = started.elapsed().as_secs_f64();
-
-    write_trials(&args.out.join("trials.csv"), &records).runtime()?;
-    let summaries = summarize(&records, &plan);
-    let world = (
-        setting.config.grid_cells,
-        setting.config.rows(),
-        setting.config.world.name(),
-    );
-    let md = summary_markdown(&summaries, &plan, iterations, world);
-    std::fs::write(args.out.join("summary.md"), &md)
-        .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
-        .runtime()?;
-    let names: Vec<&'static str> = plan.policies.iter().map(|p| p.name()).collect();
-    study_plots(&args.out, "Mars study", &plan.budgets, &names, &records).runtime()?;
-    let mut out = std::io::stdout().lock();
-    writeln!(out, "{md}").runtime()?;
-    writeln!(
-        out,
-        "{} trials in {wall_s:.1} s; results in {}",
-        records.len(),
-        args.out.display()
-    )
-    .runtime()?;
-    Ok(())
-}
-
-fn write_trials(path: &Path, records: &[TrialRecord]) -> anyhow::Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
-    w.write_record([
-        "map",
-        "budget",
-        "policy",
-        "start_x",
-        "start_y",
-        "start_heading",
-        "info_gain_nats",
-        "recognition",
-        "camera_actions",
-        "uv_actions",
-        "spent",
-        "planning_time_s",
-    ])?;
-    for r in records {
-        w.write_record([
-            r.map.to_string(),
-            r.budget.to_string(),
-            r.policy.name().to_string(),
-            r.start.x.to_string(),
-            r.start.y.to_string(),
-            r.start.heading.to_string(),
-            format!("{:.6}", r.info_gain),
-            format!("{:.6}", r.recognition),
-            r.camera_actions.to_string(),
-            r.uv_actions.to_string(),
-            r.spent.to_string(),
-            format!("{:.6}", r.planning_time_s),
-        ])?;
-    }
-    w.flush()
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
-}
-
-pub(super) fn parse_mvp_policies(text: &str) -> anyhow::Result<Vec<MvpPolicyKind>> {
-    let mut policies = Vec::new();
-    for name in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let p = MvpPolicyKind::parse(name).ok_or_else(|| {
-            anyhow!("--policies: unknown policy `{name}` (known: greedy, random, lawnmower, mcts, imcts)")
-        })?;
-        if !policies.contains(&p) {
-            policies.push(p);
-        }
-    }
-    if policies.is_empty() {
-        bail!("--policies: give at least one policy");
-    }
-    Ok(policies)
+    run_experiment(&MarsStudy::new(&setting), &plan, args.jobs, &args.out)
 }
 
 /// Parses `TERRAIN=a1,a2,a3`, the terrain given by name or index.
@@ -453,109 +407,33 @@ fn parse_dirichlet_prior(text: &str, net: &BayesNet) -> anyhow::Result<(usize, [
     Ok((row, alpha))
 }
 
-/// Reads an MVP configuration file.
-fn load_mvp_config(path: &Path) -> anyhow::Result<MvpConfig> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading configuration {}", path.display()))?;
-    let config: MvpConfig =
-        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
-    config
-        .validate()
-        .with_context(|| format!("configuration {}", path.display()))?;
-    Ok(config)
-}
-
 fn mvp(args: &MvpArgs) -> Result<(), Failure> {
     let budgets = parse_budgets(&args.budgets).input()?;
-    let policies = parse_mvp_policies(&args.policies).input()?;
-    let mut config = match &args.config {
-        Some(path) => load_mvp_config(path).input()?,
-        None => MvpConfig::default(),
-    };
+    let policies = parse_policies::<MvpPolicyKind>(&args.policies).input()?;
+    let mut config = load_config(args.config.as_deref(), MvpConfig::validate).input()?;
     if let Some(n) = args.iterations {
         config.mcts.iterations = n;
     }
-    let iterations = config.mcts.iterations;
     let net = mvp_network().runtime()?;
-    let dirichlet_prior = args
+    let dirichlet = args
         .dirichlet_prior
         .as_deref()
         .map(|t| parse_dirichlet_prior(t, &net))
         .transpose()
         .input()?;
     let setting = MvpSetting::new(config, net).input()?;
-    let plan = MvpStudyPlan {
+    let priors = MvpPriors {
+        terrain: args.terrain_prior,
+        dirichlet,
+    };
+    let plan = StudyPlan {
         maps: args.maps,
         budgets,
         policies,
         seed: args.seed,
-        terrain_prior: args.terrain_prior,
-        dirichlet_prior,
     };
-    check_mvp_plan(&setting, &plan).input()?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
-        .runtime()?;
-    let bar = trial_bar((plan.maps * plan.budgets.len() * plan.policies.len()) as u64);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .runtime()?;
-    let started = Instant::now();
-    let records = pool
-        .install(|| run_mvp_study(&setting, &plan, &|| bar.inc(1)))
-        .runtime()?;
-    bar.finish_and_clear();
-    let wall_s = started.elapsed().as_secs_f64();
-    write_mvp_trials(&args.out.join("trials.csv"), &records).runtime()?;
-    let md = mvp_summary_markdown(&records, &plan, iterations);
-    std::fs::write(args.out.join("summary.md"), &md)
-        .with_context(|| format!("writing {}", args.out.join("summary.md").display()))
-        .runtime()?;
-    let names: Vec<&'static str> = plan.policies.iter().map(|p| p.name()).collect();
-    study_plots(&args.out, "MVP study", &plan.budgets, &names, &records).runtime()?;
-    let mut out = std::io::stdout().lock();
-    writeln!(out, "{md}").runtime()?;
-    writeln!(
-        out,
-        "{} trials in {wall_s:.1} s; results in {}",
-        records.len(),
-        args.out.display()
-    )
-    .runtime()?;
-    Ok(())
-}
-
-fn write_mvp_trials(path: &Path, records: &[MvpTrial]) -> anyhow::Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
-    w.write_record([
-        "map",
-        "budget",
-        "policy",
-        "info_gain_nats",
-        "recognition",
-        "moves",
-        "nss_readings",
-        "spent",
-        "at_goal",
-        "planning_time_s",
-    ])?;
-    for r in records {
-        w.write_record([
-            r.map.to_string(),
-            r.budget.to_string(),
-            r.policy.name().to_string(),
-            format!("{:.6}", r.info_gain),
-            format!("{:.6}", r.recognition),
-            r.moves.to_string(),
-            r.nss_readings.to_string(),
-            r.spent.to_string(),
-            r.at_goal.to_string(),
-            format!("{:.6}", r.planning_time_s),
-        ])?;
-    }
-    w.flush()
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    let study = MvpStudy::new(&setting, priors);
+    // Refused before any work, with exit code 2.
+    study.check(&plan).input()?;
+    run_experiment(&study, &plan, args.jobs, &args.out)
 }

@@ -10,10 +10,14 @@ use anyhow::Context as _;
 use clap::Args;
 use datasets::{load_field_samples, write_synthetic_field_set, SyntheticFieldSpec, TERRAIN_NAMES};
 use knowledge::mvp_network;
-use studies::mvp::{run_field_study, FieldStudyPlan, FieldTrial, MvpPolicyKind};
-use studies::stats::{paired_comparison, summary};
+use studies::experiment::{summarize, Metric};
+use studies::mvp::{
+    run_field_study, FieldModel, FieldSample, FieldStudyPlan, MvpPolicyKind, MvpTrial,
+    FIELD_COLUMNS,
+};
+use studies::stats::summary;
 
-use super::experiment::{parse_mvp_policies, study_plots, trial_bar, Trial};
+use super::experiment::{parse_policies, trial_bar, write_outputs};
 use super::values::{budget, count, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 
@@ -57,21 +61,6 @@ pub struct MvpSynthArgs {
     seed: u64,
 }
 
-impl Trial for FieldTrial {
-    fn budget(&self) -> u32 {
-        self.budget
-    }
-    fn policy_name(&self) -> &'static str {
-        self.policy.name()
-    }
-    fn info_gain(&self) -> f64 {
-        self.info_gain
-    }
-    fn recognition(&self) -> f64 {
-        self.recognition
-    }
-}
-
 /// `experiment mvp-synth`.
 pub fn synth(args: &MvpSynthArgs) -> Result<(), Failure> {
     let spec = SyntheticFieldSpec {
@@ -113,14 +102,14 @@ fn fmt_matrix(m: &[f64; 9]) -> String {
 
 /// `experiment mvp-data`.
 pub fn mvp_data(args: &MvpDataArgs) -> Result<(), Failure> {
-    let policies = parse_mvp_policies(&args.policies).input()?;
+    let policies = parse_policies::<MvpPolicyKind>(&args.policies).input()?;
     let samples = load_field_samples(&args.dir).input()?;
     let net = mvp_network().runtime()?;
     let plan = FieldStudyPlan {
         maps: args.maps,
         budget: args.budget,
         nss_cost: args.nss_cost,
-        policies: policies.clone(),
+        policies,
         seed: args.seed,
         ..FieldStudyPlan::default()
     };
@@ -133,30 +122,33 @@ pub fn mvp_data(args: &MvpDataArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     let wall_s = started.elapsed().as_secs_f64();
 
-    let path = args.out.join("trials.csv");
-    let mut csv_text = String::from("map,policy,budget,info_gain_nats,recognition,nss_readings\n");
-    for t in &trials {
-        let _ = writeln!(
-            csv_text,
-            "{},{},{},{:.6},{:.6},{}",
-            t.map,
-            t.policy.name(),
-            t.budget,
-            t.info_gain,
-            t.recognition,
-            t.nss_readings
-        );
-    }
-    std::fs::write(&path, csv_text)
-        .with_context(|| format!("writing {}", path.display()))
-        .runtime()?;
+    let md = field_markdown(args, &samples, &plan, &model, &trials);
+    write_outputs(
+        &args.out,
+        FIELD_COLUMNS,
+        "MVP field data",
+        &plan.study_plan(),
+        &trials,
+        &md,
+    )?;
+    writeln!(
+        std::io::stdout().lock(),
+        "{} missions in {wall_s:.1} s; results in {} (trials.csv, summary.md, info_gain.png, recognition.png)",
+        trials.len(),
+        args.out.display()
+    )
+    .runtime()?;
+    Ok(())
+}
 
-    let of = |p: MvpPolicyKind, f: fn(&FieldTrial) -> f64| -> Vec<f64> {
-        trials.iter().filter(|t| t.policy == p).map(f).collect()
-    };
-    let reference = policies
-        .contains(&MvpPolicyKind::Mcts)
-        .then_some(MvpPolicyKind::Mcts);
+/// The summary: the trained models, then each policy's figures against MCTS-50.
+fn field_markdown(
+    args: &MvpDataArgs,
+    samples: &[FieldSample],
+    plan: &FieldStudyPlan,
+    model: &FieldModel,
+    trials: &[MvpTrial],
+) -> String {
     let mut md = format!(
         "# MVP field-data experiment (paper Sec. VII-E)\n\n{} pairs from `{}` ({} labelled), {} random {}x{} grids, budget {}, NSS cost {}, seed {}.\n\n",
         samples.len(),
@@ -195,50 +187,43 @@ pub fn mvp_data(args: &MvpDataArgs) -> Result<(), Failure> {
         fmt_matrix(&model.clusters.confusion)
     );
     md.push_str("| policy | information gain mu (sigma) | p | d | recognition mu (sigma) | p | d | NSS readings |\n|---|---|---|---|---|---|---|---|\n");
-    for &p in &policies {
-        let gain = of(p, |t| t.info_gain);
-        let rec = of(p, |t| t.recognition);
-        let readings = of(p, |t| f64::from(t.nss_readings));
-        let (g, r) = (summary(&gain), summary(&rec));
-        let cmp = |xs: &[f64], f: fn(&FieldTrial) -> f64| match reference {
-            Some(m) if m != p => paired_comparison(xs, &of(m, f))
-                .map(|c| {
-                    (
+    // The field experiment compares with the paper's MCTS-50 even when informed MCTS ran.
+    let reference = plan
+        .policies
+        .contains(&MvpPolicyKind::Mcts)
+        .then_some(MvpPolicyKind::Mcts);
+    for s in summarize(trials, &plan.study_plan(), reference) {
+        for f in &s.policies {
+            let test = |metric| {
+                let c = s.comparisons.iter().find(|c| c.policy == f.policy);
+                match c.map(|c| c.get(metric)) {
+                    Some(Ok(c)) => (
                         format!("{:.2e}", c.p_two_sided),
                         format!("{:.2}", c.cohens_d),
-                    )
-                })
-                .unwrap_or_else(|_| ("-".into(), "-".into())),
-            _ => ("-".into(), "-".into()),
-        };
-        let (gp, gd) = cmp(&gain, |t| t.info_gain);
-        let (rp, rd) = cmp(&rec, |t| t.recognition);
-        let _ = writeln!(
-            md,
-            "| {} | {:.2} ({:.2}) | {gp} | {gd} | {:.4} ({:.4}) | {rp} | {rd} | {:.1} |",
-            p.name(),
-            g.mean,
-            g.sd,
-            r.mean,
-            r.sd,
-            summary(&readings).mean
-        );
+                    ),
+                    _ => ("-".into(), "-".into()),
+                }
+            };
+            let (gp, gd) = test(Metric::InfoGain);
+            let (rp, rd) = test(Metric::Recognition);
+            let readings: Vec<f64> = trials
+                .iter()
+                .filter(|t| t.policy == f.policy)
+                .map(|t| f64::from(t.outcome.detail.nss_readings))
+                .collect();
+            let (g, r) = (&f.info_gain, &f.recognition);
+            let _ = writeln!(
+                md,
+                "| {} | {:.2} ({:.2}) | {gp} | {gd} | {:.4} ({:.4}) | {rp} | {rd} | {:.1} |",
+                f.policy.name(),
+                g.mean,
+                g.sd,
+                r.mean,
+                r.sd,
+                summary(&readings).mean
+            );
+        }
     }
     md.push_str("\np and d: paired t-test and Cohen's d of each policy against MCTS-50 over the same grids.\n");
-    let md_path = args.out.join("summary.md");
-    std::fs::write(&md_path, &md)
-        .with_context(|| format!("writing {}", md_path.display()))
-        .runtime()?;
-    let names: Vec<&'static str> = policies.iter().map(|p| p.name()).collect();
-    study_plots(&args.out, "MVP field data", &[plan.budget], &names, &trials).runtime()?;
-    let mut out = std::io::stdout().lock();
-    writeln!(out, "{md}").runtime()?;
-    writeln!(
-        out,
-        "{} missions in {wall_s:.1} s; results in {} (trials.csv, summary.md, info_gain.png, recognition.png)",
-        trials.len(),
-        args.out.display()
-    )
-    .runtime()?;
-    Ok(())
+    md
 }

@@ -7,10 +7,10 @@ use knowledge::{mars_network, Evidence};
 use planning::belief::{entropy, KernelConfig};
 use planning::{InfoDomain, PlanRng};
 use rand::SeedableRng;
+use studies::experiment::StudyPlan;
 use studies::mars::{
     run_mission, run_study, study_map, GridPose, MarsAction, MarsConfig, MarsDomain, MarsModel,
     MarsObservation, MarsPolicy, MarsSetting, MarsWorld, Motion, PolicyKind, RockSighting, Sensor,
-    StudyPlan,
 };
 
 fn setting_with(config: MarsConfig) -> MarsSetting {
@@ -375,10 +375,10 @@ fn study_is_reproducible_and_independent_of_thread_count() {
             .unwrap();
         pool.install(|| run_study(&s, &plan, &|| {}))
     };
-    let strip = |v: Vec<studies::mars::TrialRecord>| {
+    let strip = |v: Vec<studies::mars::MarsTrial>| {
         v.into_iter()
             .map(|mut r| {
-                r.planning_time_s = 0.0;
+                r.outcome.planning_time_s = 0.0;
                 r
             })
             .collect::<Vec<_>>()
@@ -389,7 +389,11 @@ fn study_is_reproducible_and_independent_of_thread_count() {
     assert_eq!(a, b);
     // Paired design: every policy of a map starts from the same pose.
     for m in 0..3 {
-        let starts: Vec<_> = a.iter().filter(|r| r.map == m).map(|r| r.start).collect();
+        let starts: Vec<_> = a
+            .iter()
+            .filter(|r| r.map == m)
+            .map(|r| r.outcome.detail.start)
+            .collect();
         assert!(starts.windows(2).all(|w| w[0] == w[1]));
     }
 }

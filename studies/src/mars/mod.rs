@@ -22,8 +22,7 @@ pub use config::{
 pub use domain::{MarsDomain, MarsSetting, MarsSim};
 pub use estimate::{MarsSketch, CAMERA_CLASS, UV_CLASS};
 pub use experiment::{
-    reference_policy, run_study, study_map, study_map_with_walls, summarize, summary_markdown,
-    BaselineComparison, BudgetSummary, PolicyFigures, StudyPlan, TrialRecord,
+    run_study, study_map, study_map_with_walls, MarsDetail, MarsMap, MarsStudy, MarsTrial,
 };
 pub use fixed::FixedPlanner;
 pub use geometry::{Footprints, GridPose, MarsAction, Motion, Sensor};
@@ -31,3 +30,7 @@ pub use mission::{run_mission, MarsPolicy, MissionOutcome, PolicyKind};
 pub use model::{MarsModel, MarsModelError, LOCATION_TYPES, MAX_FEATURES};
 pub use rooms::{Walls, WorldKind};
 pub use world::{MarsObservation, MarsWorld, Rock, RockSighting};
+
+/// The reference of the Mars comparisons (informed MCTS when it ran, else MCTS), as the Mars Lab
+/// experiment names it.
+pub use crate::experiment::reference_policy;

@@ -84,6 +84,9 @@ pub enum MvpError {
     /// A bad prior.
     #[error("{0}")]
     Prior(String),
+    /// A mission's learning refused an update.
+    #[error(transparent)]
+    Learning(#[from] knowledge::DirichletError),
 }
 
 /// The fixed parts of the MVP study.

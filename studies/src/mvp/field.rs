@@ -19,8 +19,10 @@ use rand::SeedableRng;
 
 use super::config::MvpConfig;
 use super::domain::{MvpError, MvpSetting};
+use super::experiment::{check_budgets, MvpDetail, MvpTrial, NSS_READINGS};
 use super::mission::{run_mvp_mission, MvpPolicy, MvpPolicyKind};
 use super::world::{MvpWorld, CLASSES};
+use crate::experiment::{run_trials, Column, Outcome, Study, StudyPlan, TrialKey};
 use knowledge::BayesNet;
 use planning::belief::KernelConfig;
 use planning::{derive_seed, PlanRng};
@@ -295,23 +297,6 @@ impl FieldModel {
     }
 }
 
-/// One field-data trial.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FieldTrial {
-    /// Map index.
-    pub map: usize,
-    /// Policy.
-    pub policy: MvpPolicyKind,
-    /// Budget.
-    pub budget: u32,
-    /// Information gain on water, nats.
-    pub info_gain: f64,
-    /// Recognition score of water.
-    pub recognition: f64,
-    /// Spectrometer readings made.
-    pub nss_readings: u32,
-}
-
 /// What a field-data study runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldStudyPlan {
@@ -342,22 +327,100 @@ impl Default for FieldStudyPlan {
     }
 }
 
-/// Runs `plan.maps` random grids of the field samples with each policy, calling `progress`
-/// after every mission.
+impl FieldStudyPlan {
+    /// The trials it runs: every policy on every grid at its one budget.
+    pub fn study_plan(&self) -> StudyPlan<MvpPolicyKind> {
+        StudyPlan {
+            maps: self.maps,
+            budgets: vec![self.budget],
+            policies: self.policies.clone(),
+            seed: self.seed,
+        }
+    }
+}
+
+/// The columns of the field experiment's `trials.csv`.
+pub const FIELD_COLUMNS: &[Column<MvpDetail>] = &[
+    Column::Map,
+    Column::Policy,
+    Column::Budget,
+    Column::InfoGain,
+    Column::Recognition,
+    NSS_READINGS,
+];
+
+/// The field-data study: random grids of the samples' readings, explored by the MVP planners.
+struct FieldStudy<'a> {
+    setting: MvpSetting,
+    model: &'a FieldModel,
+    grid: usize,
+}
+
+impl Study for FieldStudy<'_> {
+    type Policy = MvpPolicyKind;
+    type Map = MvpWorld;
+    type Detail = MvpDetail;
+    type Error = FieldError;
+
+    fn check(&self, plan: &StudyPlan<MvpPolicyKind>) -> Result<(), FieldError> {
+        Ok(check_budgets(&self.setting, plan)?)
+    }
+
+    /// `grid x grid` samples drawn without replacement into random cells.
+    fn map(&self, seed: u64, index: usize) -> Result<MvpWorld, FieldError> {
+        let cells = &self.model.cells;
+        let too_few = FieldError::TooFewSamples {
+            found: cells.len(),
+            grid: self.grid,
+        };
+        let mut order: Vec<usize> = (0..cells.len()).collect();
+        order.shuffle(&mut PlanRng::seed_from_u64(derive_seed(
+            seed,
+            &[41, index as u64],
+        )));
+        order.truncate(self.grid * self.grid);
+        let pick = |f: fn(&(u8, u8, u8, u8)) -> u8| order.iter().map(|&i| f(&cells[i])).collect();
+        MvpWorld::from_readings(
+            self.grid,
+            pick(|c| c.0),
+            pick(|c| c.1),
+            pick(|c| c.2),
+            pick(|c| c.3),
+        )
+        .ok_or(too_few)
+    }
+
+    /// Planner seeds follow the policy's place in the plan, and readings are fixed per cell (no
+    /// noise), as they always have been, so the field figures stay reproducible.
+    fn trial(
+        &self,
+        world: &MvpWorld,
+        key: &TrialKey<MvpPolicyKind>,
+    ) -> Result<Outcome<MvpDetail>, FieldError> {
+        let belief = self.setting.prior_belief(None, None)?;
+        let seed = derive_seed(key.seed, &[42, key.map as u64, key.slot as u64]);
+        let mut planner = MvpPolicy::new(key.policy, &self.setting, seed);
+        let out = run_mvp_mission(&self.setting, world, belief, key.budget, &mut planner, 0)
+            .map_err(MvpError::from)?;
+        Ok(out.into())
+    }
+}
+
+/// Trains the models on the samples, then runs `plan.maps` random grids of them with each
+/// policy on the current rayon pool ([`run_trials`]), calling `progress` after every mission.
+/// Trials are ordered by grid, then policy.
+///
+/// # Errors
+///
+/// Too few samples or labels, a budget that cannot reach the goal, or a mission whose learning
+/// failed.
 pub fn run_field_study(
     samples: &[FieldSample],
     base: &BayesNet,
     plan: &FieldStudyPlan,
-    progress: &dyn Fn(),
-) -> Result<(FieldModel, Vec<FieldTrial>), FieldError> {
-    let FieldStudyPlan {
-        grid,
-        maps,
-        budget,
-        nss_cost,
-        ref policies,
-        seed,
-    } = *plan;
+    progress: &(dyn Fn() + Sync),
+) -> Result<(FieldModel, Vec<MvpTrial>), FieldError> {
+    let grid = plan.grid;
     if samples.len() < grid * grid {
         return Err(FieldError::TooFewSamples {
             found: samples.len(),
@@ -369,7 +432,7 @@ pub fn run_field_study(
         grid_cells: grid,
         voronoi_seeds: 1,
         goal: None,
-        nss_cost,
+        nss_cost: plan.nss_cost,
         repeat_readings_informative: false,
         kernel: KernelConfig {
             sigma_cells: 1.0,
@@ -377,48 +440,11 @@ pub fn run_field_study(
         },
         ..MvpConfig::default()
     };
-    let setting = MvpSetting::new(config, model.network(base)?)?;
-    setting.check_budget(budget)?;
-    let mut trials = Vec::new();
-    for m in 0..maps {
-        let mut order: Vec<usize> = (0..samples.len()).collect();
-        order.shuffle(&mut PlanRng::seed_from_u64(derive_seed(
-            seed,
-            &[41, m as u64],
-        )));
-        order.truncate(grid * grid);
-        let pick =
-            |f: fn(&(u8, u8, u8, u8)) -> u8| order.iter().map(|&i| f(&model.cells[i])).collect();
-        let world = MvpWorld::from_readings(
-            grid,
-            pick(|c| c.0),
-            pick(|c| c.1),
-            pick(|c| c.2),
-            pick(|c| c.3),
-        )
-        .ok_or(FieldError::TooFewSamples {
-            found: samples.len(),
-            grid,
-        })?;
-        for (k, &policy) in policies.iter().enumerate() {
-            let belief = setting.prior_belief(None, None)?;
-            let mut planner = MvpPolicy::new(
-                policy,
-                &setting,
-                derive_seed(seed, &[42, m as u64, k as u64]),
-            );
-            let out = run_mvp_mission(&setting, &world, belief, budget, &mut planner, 0)
-                .map_err(|e| FieldError::Study(MvpError::Prior(e.to_string())))?;
-            progress();
-            trials.push(FieldTrial {
-                map: m,
-                policy,
-                budget,
-                info_gain: out.info_gain,
-                recognition: out.recognition,
-                nss_readings: out.nss_readings,
-            });
-        }
-    }
+    let study = FieldStudy {
+        setting: MvpSetting::new(config, model.network(base)?)?,
+        model: &model,
+        grid,
+    };
+    let trials = run_trials(&study, &plan.study_plan(), progress)?;
     Ok((model, trials))
 }

@@ -15,13 +15,10 @@ pub use belief::{cell_joint, water_marginal, Joint, MvpBelief};
 pub use config::{MvpConfig, MvpConfigError};
 pub use domain::{Direction, MvpAction, MvpDomain, MvpError, MvpSetting, MvpSim};
 pub use estimate::{MvpSketch, MOVE_CLASS, NSS_CLASS};
-pub use experiment::{
-    check_mvp_plan, mvp_map, mvp_reference_policy, mvp_summary_markdown, run_mvp_study,
-    MvpStudyPlan, MvpTrial,
-};
+pub use experiment::{mvp_map, run_mvp_study, MvpDetail, MvpPriors, MvpStudy, MvpTrial};
 pub use field::{
-    run_field_study, FieldError, FieldModel, FieldSample, FieldStudyPlan, FieldTrial, NssClusters,
-    TerrainClassifier,
+    run_field_study, FieldError, FieldModel, FieldSample, FieldStudyPlan, NssClusters,
+    TerrainClassifier, FIELD_COLUMNS,
 };
 pub use lawnmower::{lawnmower_plan, LawnmowerPlanner};
 pub use mission::{run_mvp_mission, MvpOutcome, MvpPolicy, MvpPolicyKind};
