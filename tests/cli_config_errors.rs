@@ -40,6 +40,11 @@ fn mission_file_errors_name_the_file_and_the_right_key() {
             "imcts",
         ),
         ("[mission]\nbudget = 1000000\n", "mission.budget", "cost"),
+        (
+            "[mission.perception.feature_thresholds]\ncolour = [0.3, 0.4, 0.5]\n",
+            "colour",
+            "circularity",
+        ),
         // A byte-order mark before the first table is read past: the error is the value's.
         ("\u{feff}[mission]\nuv_cost = 0\n", "mission.uv_cost", "BOM"),
     ];

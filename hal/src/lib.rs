@@ -1,19 +1,21 @@
 //! Hardware abstraction of the Continuum rover: the plain data types (poses, twists, camera
-//! frames, the arm camera's ground geometry) and the traits the executive uses to talk to the arm
-//! camera, the UV lamp, the omni-directional drive, localisation and the clock, with one error
-//! type, and the a-priori occupancy map a rover is given. Units and frames follow REP-103:
-//! metres, radians, x forward, y left, counter-clockwise positive. It depends on no other
-//! workspace crate.
+//! frames, the arm camera's ground geometry, the discretised levels its measurements are read
+//! in) and the traits the executive uses to talk to the arm camera, the UV lamp, the
+//! omni-directional drive, localisation and the clock, with one error type, and the a-priori
+//! occupancy map a rover is given. Units and frames follow REP-103: metres, radians, x forward,
+//! y left, counter-clockwise positive. It depends on no other workspace crate.
 
 mod error;
 mod frame;
 mod geometry;
+mod levels;
 mod occupancy;
 mod traits;
 
 pub use error::HalError;
 pub use frame::{body_to_world, CameraModel, Frame, PixelEncoding};
 pub use geometry::{wrap_angle_rad, Pose2, Twist2};
+pub use levels::{FeatureLevels, FeatureThresholds, Level, LevelThresholds, ThresholdsError};
 pub use occupancy::OccupancyGrid;
 pub use traits::{ArmCamera, Clock, Localization, OmniDrive, Rover, UvLamp};
 

@@ -5,8 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use hal::{FeatureThresholds, LevelThresholds};
+
 use crate::error::PerceptionError;
-use crate::levels::LevelThresholds;
 
 /// Which implementation computes the superpixels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -161,28 +162,6 @@ impl Default for RockConfig {
     }
 }
 
-/// The cut points of the three rock features (the network's `Z1`, `Z2`, `Z3`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FeatureThresholds {
-    /// Circularity `4 pi A / P^2` (1 for a disc).
-    pub circularity: LevelThresholds,
-    /// Area on the ground, square metres.
-    pub size_m2: LevelThresholds,
-    /// Brightness, the Rec. 601 luma of the albedo (0 black, 1 white).
-    pub colour: LevelThresholds,
-}
-
-impl Default for FeatureThresholds {
-    fn default() -> Self {
-        Self {
-            circularity: LevelThresholds::new(0.72, 0.84),
-            size_m2: LevelThresholds::new(3.0e-4, 8.0e-4),
-            colour: LevelThresholds::new(0.38, 0.52),
-        }
-    }
-}
-
 /// How superpixels are told apart.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -237,6 +216,11 @@ fn invalid(key: &str, detail: String) -> PerceptionError {
         key: key.to_string(),
         detail,
     }
+}
+
+/// Checks that a pair of cut points makes levels; `key` names them in the error.
+pub(crate) fn check_thresholds(t: &LevelThresholds, key: &str) -> Result<(), PerceptionError> {
+    t.check().map_err(|e| invalid(key, e.to_string()))
 }
 
 fn positive(key: &str, value: f64) -> Result<(), PerceptionError> {
@@ -343,10 +327,48 @@ impl PerceptionConfig {
             ));
         }
         let f = &self.feature_thresholds;
-        f.circularity.validate("feature_thresholds.circularity")?;
-        f.size_m2.validate("feature_thresholds.size_m2")?;
-        f.colour.validate("feature_thresholds.colour")?;
-        self.uv_thresholds.validate("uv_thresholds")?;
+        check_thresholds(&f.circularity, "feature_thresholds.circularity")?;
+        check_thresholds(&f.size_m2, "feature_thresholds.size_m2")?;
+        check_thresholds(&f.colour, "feature_thresholds.colour")?;
+        check_thresholds(&self.uv_thresholds, "uv_thresholds")?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cut_points_read_as_a_pair_or_a_named_table_and_bad_ones_name_their_key() {
+        let config: PerceptionConfig = serde_json::from_str(
+            r#"{"uv_thresholds": {"low_max": 1.4, "medium_max": 2.0},
+                "feature_thresholds": {"colour": [0.30, 0.55]}}"#,
+        )
+        .unwrap();
+        assert_eq!(config.uv_thresholds, LevelThresholds::new(1.4, 2.0));
+        assert_eq!(
+            config.feature_thresholds.colour,
+            LevelThresholds::new(0.30, 0.55)
+        );
+        assert_eq!(
+            config.feature_thresholds.size_m2,
+            FeatureThresholds::default().size_m2
+        );
+        // Written as the pair, and read back the same.
+        let text = serde_json::to_string(&config.feature_thresholds).unwrap();
+        assert!(text.contains(r#""colour":[0.3,0.55]"#), "{text}");
+        assert_eq!(
+            serde_json::from_str::<FeatureThresholds>(&text).unwrap(),
+            config.feature_thresholds
+        );
+        let bad = PerceptionConfig {
+            uv_thresholds: LevelThresholds::new(2.5, 2.0),
+            ..PerceptionConfig::default()
+        };
+        assert_eq!(
+            bad.validate().unwrap_err().to_string(),
+            "configuration `uv_thresholds`: low_max 2.5 is above medium_max 2"
+        );
     }
 }

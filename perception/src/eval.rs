@@ -34,13 +34,13 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use hal::{CameraModel, Frame, PixelEncoding};
+use hal::{CameraModel, FeatureLevels, FeatureThresholds, Frame, PixelEncoding};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{FeatureThresholds, PerceptionConfig};
+use crate::config::PerceptionConfig;
 use crate::error::PerceptionError;
 use crate::raster::{check_colour_frame, read_frame};
-use crate::rocks::{FeatureLevels, RockFeatures};
+use crate::rocks::RockFeatures;
 use crate::segmenter::{RockSegmenter, Segmentation};
 
 /// One frame of a labelled set and its label files.

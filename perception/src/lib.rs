@@ -9,7 +9,6 @@ mod descriptors;
 mod error;
 mod eval;
 mod learned;
-mod levels;
 mod overlay;
 mod raster;
 mod rocks;
@@ -19,8 +18,8 @@ mod uv;
 
 pub use classify::SuperpixelClass;
 pub use config::{
-    Classifier, ClassifyConfig, FeatureThresholds, PerceptionConfig, RockConfig, SlicAlgorithm,
-    SlicConfig, SuperpixelBackend,
+    Classifier, ClassifyConfig, PerceptionConfig, RockConfig, SlicAlgorithm, SlicConfig,
+    SuperpixelBackend,
 };
 pub use error::PerceptionError;
 pub use eval::{
@@ -31,16 +30,18 @@ pub use eval::{
 pub use learned::{
     FeatureVector, SuperpixelModel, TrainConfig, Tree, TreeNode, FEATURES, FEATURE_NAMES,
 };
-pub use levels::{Level, LevelThresholds};
 pub use overlay::{contact_sheet, mask_frame, render_overlay, SheetRow};
 pub use raster::{read_frame, write_png, MAX_IMAGE_PIXELS};
-pub use rocks::{rock_ground_positions, FeatureLevels, PixelBox, RockDetection, RockFeatures};
+pub use rocks::{rock_ground_positions, PixelBox, RockDetection, RockFeatures};
 pub use segmenter::{RockSegmenter, Segmentation, TrainingSamples};
 pub use superpixel::Superpixels;
 pub use uv::{uv_level, UvReading};
 
 // The hal types of this crate's signatures, so that callers need not depend on hal themselves.
-pub use hal::{CameraModel, Frame, PixelEncoding, Pose2};
+pub use hal::{
+    CameraModel, FeatureLevels, FeatureThresholds, Frame, Level, LevelThresholds, PixelEncoding,
+    Pose2,
+};
 
 #[doc(hidden)]
 pub mod dev {

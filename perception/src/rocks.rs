@@ -1,15 +1,13 @@
 //! Rock instances from the rock mask, their features, and where they are on the ground.
 
-use hal::{CameraModel, Pose2};
+use hal::{CameraModel, FeatureLevels, FeatureThresholds, Pose2};
 use opencv::core::{Mat, Point, Scalar, Vector, CV_16U};
 use opencv::imgproc;
 use opencv::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::FeatureThresholds;
 use crate::descriptors::luma;
 use crate::error::{CvContext as _, PerceptionError};
-use crate::levels::Level;
 
 /// Bins of the per-rock brightness histogram over normalised intensity `[0, 4)`.
 const BRIGHTNESS_BINS: usize = 512;
@@ -35,31 +33,7 @@ pub struct RockFeatures {
 impl RockFeatures {
     /// The discretised features under the given thresholds.
     pub fn levels(&self, thresholds: &FeatureThresholds) -> FeatureLevels {
-        FeatureLevels {
-            circularity: thresholds.circularity.level(self.circularity),
-            size: thresholds.size_m2.level(self.area_m2),
-            colour: thresholds.colour.level(self.colour),
-        }
-    }
-}
-
-/// The discretised features of a rock: the network's observations `Z1` (circularity), `Z2`
-/// (size) and `Z3` (colour).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FeatureLevels {
-    /// `Z1`, the observation of circularity `F1`.
-    pub circularity: Level,
-    /// `Z2`, the observation of size `F2`.
-    pub size: Level,
-    /// `Z3`, the observation of colour `F3`.
-    pub colour: Level,
-}
-
-impl FeatureLevels {
-    /// The levels as `[Z1, Z2, Z3]`.
-    pub fn as_array(&self) -> [Level; 3] {
-        [self.circularity, self.size, self.colour]
+        thresholds.levels(self.circularity, self.area_m2, self.colour)
     }
 }
 
@@ -324,6 +298,7 @@ impl Acc {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use hal::Level;
 
     fn disc_mask(w: i32, h: i32, discs: &[(f64, f64, f64)]) -> Mat {
         let mut m =

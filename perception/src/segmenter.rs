@@ -2,13 +2,13 @@
 
 use std::sync::Arc;
 
-use hal::{CameraModel, Frame};
+use hal::{CameraModel, FeatureThresholds, Frame};
 use opencv::core::{Mat, Size, BORDER_DEFAULT};
 use opencv::imgproc;
 use opencv::prelude::*;
 
 use crate::classify::{classify, GroundModel, SuperpixelClass};
-use crate::config::{Classifier, FeatureThresholds, PerceptionConfig, RockConfig};
+use crate::config::{Classifier, PerceptionConfig, RockConfig};
 use crate::descriptors::{describe, Descriptors};
 use crate::error::{CvContext as _, PerceptionError};
 use crate::learned::{self, builtin_model, CompiledModel, FeatureVector, SuperpixelModel};

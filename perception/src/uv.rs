@@ -1,10 +1,10 @@
 //! The UV measurement: how blue a UV-lit frame is.
 
-use hal::{Frame, PixelEncoding};
+use hal::{Frame, Level, LevelThresholds, PixelEncoding};
 use serde::{Deserialize, Serialize};
 
+use crate::config::check_thresholds;
 use crate::error::PerceptionError;
-use crate::levels::{Level, LevelThresholds};
 use crate::raster::check_colour_frame;
 
 /// A UV reading of one frame.
@@ -28,7 +28,7 @@ pub fn uv_level(frame: &Frame, thresholds: &LevelThresholds) -> Result<UvReading
             expected: "3 (a colour frame, rgb8 or bgr8: the UV level is blue over red)".to_string(),
         });
     }
-    thresholds.validate("uv_thresholds")?;
+    check_thresholds(thresholds, "uv_thresholds")?;
     let (ri, bi) = match frame.encoding {
         PixelEncoding::Bgr8 => (2, 0),
         _ => (0, 2),

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use hal::FeatureThresholds;
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
@@ -147,31 +148,6 @@ impl Default for RegionConfig {
             count: 8,
             boundary_warp_m: 0.35,
             grid_m: 0.02,
-        }
-    }
-}
-
-/// Thresholds between low/medium and medium/high of each rock feature, in its physical unit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FeatureThresholds {
-    /// Circularity `4 pi A / P^2` of the rock's outline (1 for a disc).
-    #[serde(deserialize_with = "crate::arrays::exact")]
-    pub circularity: [f64; 2],
-    /// Area of the rock's outline, square metres.
-    #[serde(deserialize_with = "crate::arrays::exact")]
-    pub size_m2: [f64; 2],
-    /// Brightness: Rec. 601 luma of the rock's albedo, 0 to 1 (bare ground is about 0.48).
-    #[serde(deserialize_with = "crate::arrays::exact")]
-    pub colour: [f64; 2],
-}
-
-impl Default for FeatureThresholds {
-    fn default() -> Self {
-        Self {
-            circularity: [0.72, 0.84],
-            size_m2: [3.0e-4, 8.0e-4],
-            colour: [0.38, 0.52],
         }
     }
 }
@@ -766,9 +742,10 @@ impl SimConfig {
         c.positive("rocks.grid_m", k.grid_m);
         c.non_negative("rocks.min_gap_m", k.min_gap_m);
         c.probability("rocks.valuable_fraction", k.valuable_fraction);
-        c.range("rocks.thresholds.circularity", k.thresholds.circularity);
-        c.range("rocks.thresholds.size_m2", k.thresholds.size_m2);
-        c.range("rocks.thresholds.colour", k.thresholds.colour);
+        let t = &k.thresholds;
+        c.range("rocks.thresholds.circularity", t.circularity.as_pair());
+        c.range("rocks.thresholds.size_m2", t.size_m2.as_pair());
+        c.range("rocks.thresholds.colour", t.colour.as_pair());
         for (name, ranges, lo, hi) in [
             ("rocks.circularity_ranges", &k.circularity_ranges, 0.3, 0.99),
             ("rocks.size_ranges_m2", &k.size_ranges_m2, 1e-6, 0.05),

@@ -1,5 +1,5 @@
-//! The discrete kinds of the Mars Lab: location types, rock kinds and feature levels, in the
-//! state order of the Mars knowledge network (`knowledge/networks/mars.bif`).
+//! The discrete kinds of the Mars Lab: location types and rock kinds, in the state order of the
+//! Mars knowledge network (`knowledge/networks/mars.bif`). Feature levels are `hal::Level`.
 
 use serde::{Deserialize, Serialize};
 
@@ -95,53 +95,6 @@ impl RockKind {
     }
 }
 
-/// A discretised level, the states of the network's feature and UV nodes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Level {
-    /// State 0.
-    Low,
-    /// State 1.
-    Medium,
-    /// State 2.
-    High,
-}
-
-impl Level {
-    /// All levels in state order.
-    pub const ALL: [Level; 3] = [Level::Low, Level::Medium, Level::High];
-
-    /// The state index (`low` 0, `medium` 1, `high` 2).
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// The level with a state index.
-    pub fn from_index(index: usize) -> Option<Self> {
-        Self::ALL.get(index).copied()
-    }
-
-    /// The level of `value` given the two thresholds between low/medium and medium/high.
-    pub fn of(value: f64, thresholds: [f64; 2]) -> Self {
-        if value < thresholds[0] {
-            Level::Low
-        } else if value < thresholds[1] {
-            Level::Medium
-        } else {
-            Level::High
-        }
-    }
-
-    /// The network's state name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Level::Low => "low",
-            Level::Medium => "medium",
-            Level::High => "high",
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,8 +105,5 @@ mod tests {
         assert_eq!(LocationType::from_index(1), Some(LocationType::Volcanic));
         assert_eq!(RockKind::Conglomerate.network_state(), Some(2));
         assert_eq!(RockKind::Quartz.network_state(), None);
-        assert_eq!(Level::of(0.5, [0.4, 0.6]), Level::Medium);
-        assert_eq!(Level::of(0.6, [0.4, 0.6]), Level::High);
-        assert_eq!(Level::of(0.1, [0.4, 0.6]), Level::Low);
     }
 }

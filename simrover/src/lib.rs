@@ -27,17 +27,20 @@ mod texture;
 mod world;
 
 pub use config::{
-    ArenaConfig, CameraConfig, FaultConfig, FeatureThresholds, KindModel, KindTable, KindWeights,
-    LightingConfig, LocalizationConfig, LocationModel, LocationTable, ObstacleConfig,
-    PhysicsConfig, PowderConfig, RegionConfig, RockConfig, RoverConfig, SimConfig, SlipConfig,
-    SupportConfig, UvConfig,
+    ArenaConfig, CameraConfig, FaultConfig, KindModel, KindTable, KindWeights, LightingConfig,
+    LocalizationConfig, LocationModel, LocationTable, ObstacleConfig, PhysicsConfig, PowderConfig,
+    RegionConfig, RockConfig, RoverConfig, SimConfig, SlipConfig, SupportConfig, UvConfig,
 };
 pub use error::SimError;
-pub use kinds::{Level, LocationType, RockKind};
+pub use kinds::{LocationType, RockKind};
 pub use lab::{MarsLab, SimStats};
 pub use map::{
     footprint_colour, location_colour, obstacle_colour, rock_colour, world_to_map_px, POWDER_COLOUR,
 };
 pub use render::{FrameTruth, VisibleRock, OBSTACLE_LABEL};
-pub use rocks::{Rock, RockFeatures, RockId, RockLevels};
+pub use rocks::{Rock, RockFeatures, RockId};
 pub use world::{LocationGrid, Obstacle, ObstacleKind, PowderSample};
+
+// The hal types of the configuration and the ground truth, so that callers need not depend on
+// hal for them.
+pub use hal::{FeatureLevels, FeatureThresholds, Level, LevelThresholds};

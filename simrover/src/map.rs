@@ -2,13 +2,13 @@
 //! sized by its level, obstacles, rocks coloured by kind (valuable ones ringed in yellow), the rover and its
 //! camera footprint.
 
+use hal::{ArmCamera, Level};
 use image::{Rgb, RgbImage};
 
 use crate::geom::{self, P2};
-use crate::kinds::{Level, LocationType, RockKind};
+use crate::kinds::{LocationType, RockKind};
 use crate::lab::MarsLab;
 use crate::world::ObstacleKind;
-use hal::ArmCamera;
 
 /// Colour of a location type's region on the map.
 pub fn location_colour(location: LocationType) -> [u8; 3] {

@@ -2,12 +2,12 @@
 //! (ground texture, irregular shaded rocks with cast shadows, obstacles, lighting variation,
 //! sensor noise; with the UV lamp on, the powder glows blue), and its per-pixel ground truth.
 
-use hal::{CameraModel, Frame, PixelEncoding, Pose2};
+use hal::{CameraModel, Frame, Level, PixelEncoding, Pose2};
 use rand::RngCore;
 
 use crate::config::SimConfig;
 use crate::geom::{self, P2};
-use crate::kinds::{Level, LocationType};
+use crate::kinds::LocationType;
 use crate::rocks::RockId;
 use crate::texture::Tile;
 use crate::world::{Layout, ObstacleKind};

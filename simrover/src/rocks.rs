@@ -1,10 +1,11 @@
 //! Small rocks: their ground-truth description and the generation of an irregular outline with
 //! an exact circularity and area.
 
+use hal::FeatureLevels;
 use rand::Rng;
 
 use crate::geom::{self, P2};
-use crate::kinds::{Level, LocationType, RockKind};
+use crate::kinds::{LocationType, RockKind};
 
 /// Identifies a rock of the lab (its index in [`crate::MarsLab::rocks`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -19,17 +20,6 @@ pub struct RockFeatures {
     pub size_m2: f64,
     /// Brightness: Rec. 601 luma of the albedo, 0 to 1.
     pub colour: f64,
-}
-
-/// A rock's features discretised by the configured thresholds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct RockLevels {
-    /// Circularity level (`F1`).
-    pub circularity: Level,
-    /// Size level (`F2`).
-    pub size: Level,
-    /// Colour level (`F3`).
-    pub colour: Level,
 }
 
 /// A small rock on the ground: ground truth for evaluation.
@@ -50,7 +40,7 @@ pub struct Rock {
     /// Physical features.
     pub features: RockFeatures,
     /// Discretised features.
-    pub levels: RockLevels,
+    pub levels: FeatureLevels,
     /// Albedo, RGB in 0..1.
     pub albedo_rgb: [f64; 3],
     /// Height above the ground, metres (sets its shadow).

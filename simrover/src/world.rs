@@ -2,16 +2,16 @@
 //! structures and large rocks; location-type regions; UV powder patches; small rocks; the ground
 //! colour; the a-priori occupancy grid.
 
-use hal::OccupancyGrid;
+use hal::{FeatureLevels, Level, OccupancyGrid};
 use rand::seq::SliceRandom;
 use rand::Rng;
 
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::geom::{self, P2};
-use crate::kinds::{Level, LocationType, RockKind};
+use crate::kinds::{LocationType, RockKind};
 use crate::random::{categorical, stream, uniform};
-use crate::rocks::{self, Rock, RockFeatures, RockId, RockLevels};
+use crate::rocks::{self, Rock, RockFeatures, RockId};
 use crate::texture::{fbm, CoarseField};
 
 /// What a static obstacle is.
@@ -540,7 +540,7 @@ fn place_rocks(
             &config.locations.get(location).rock_kinds.as_array(),
         )];
         let model = config.kinds.get(kind);
-        let levels = RockLevels {
+        let levels = FeatureLevels {
             circularity: Level::ALL[categorical(&mut rng, &model.circularity)],
             size: Level::ALL[categorical(&mut rng, &model.size)],
             colour: Level::ALL[categorical(&mut rng, &model.colour)],

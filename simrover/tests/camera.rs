@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use hal::{ArmCamera, Frame, Pose2, UvLamp};
-use simrover::{Level, MarsLab, SimConfig, OBSTACLE_LABEL};
+use simrover::{Level, LevelThresholds, MarsLab, SimConfig, OBSTACLE_LABEL};
 
 fn lab(seed: u64) -> MarsLab {
     MarsLab::new(SimConfig::default(), seed).unwrap()
@@ -208,14 +208,14 @@ fn uv_light_makes_powder_glow_blue_in_proportion_to_its_level() {
         );
     }
     // The levels separate: thresholds halfway between the means classify nearly every frame.
-    let thresholds = [
+    let thresholds = LevelThresholds::new(
         (stats[0].1 + stats[1].1) / 2.0,
         (stats[1].1 + stats[2].1) / 2.0,
-    ];
+    );
     let (mut right, mut total) = (0, 0);
     for level in Level::ALL {
         for &r in &ratios[level.index()] {
-            right += usize::from(Level::of(r, thresholds) == level);
+            right += usize::from(thresholds.level(r) == level);
             total += 1;
         }
     }

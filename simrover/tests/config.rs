@@ -84,3 +84,40 @@ fn an_array_of_the_wrong_length_is_an_error_not_silently_cut() {
         "{err}"
     );
 }
+
+#[test]
+fn thresholds_read_as_a_pair_or_a_named_table_and_nothing_else() {
+    let pair =
+        SimConfig::from_toml_str("[rocks.thresholds]\nsize_m2 = [2e-4, 9e-4]\n", "t.toml").unwrap();
+    let table = SimConfig::from_toml_str(
+        "[rocks.thresholds]\nsize_m2 = { low_max = 2e-4, medium_max = 9e-4 }\n",
+        "t.toml",
+    )
+    .unwrap();
+    assert_eq!(pair, table);
+    assert_eq!(
+        pair.rocks.thresholds.size_m2,
+        simrover::LevelThresholds::new(2e-4, 9e-4)
+    );
+    assert_eq!(
+        pair.rocks.thresholds.circularity,
+        simrover::FeatureThresholds::default().circularity
+    );
+    for (text, says) in [
+        ("size_m2 = [2e-4, 5e-4, 9e-4]", "invalid length 3"),
+        ("size_m2 = [2e-4]", "invalid length 1"),
+        (
+            "size_m2 = { low_max = 2e-4, medum_max = 9e-4 }",
+            "unknown field `medum_max`",
+        ),
+        ("size_m2 = { low_max = 2e-4 }", "missing field `medium_max`"),
+    ] {
+        let err = SimConfig::from_toml_str(&format!("[rocks.thresholds]\n{text}\n"), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("t.toml") && err.contains(says),
+            "{text}: {err}"
+        );
+    }
+}

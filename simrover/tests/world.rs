@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use rand::SeedableRng;
-use simrover::{Level, LocationType, MarsLab, ObstacleKind, RockKind, SimConfig};
+use simrover::{LocationType, MarsLab, ObstacleKind, RockKind, SimConfig};
 
 fn lab(seed: u64) -> MarsLab {
     MarsLab::new(SimConfig::default(), seed).unwrap()
@@ -37,18 +37,8 @@ fn rocks_sit_on_the_2cm_grid_with_the_configured_density_and_features() {
             assert!((cells - cells.round()).abs() < 1e-6, "{c}");
         }
         assert_eq!(lab.rock(rock.id), Some(rock));
-        assert_eq!(
-            Level::of(rock.features.circularity, t.circularity),
-            rock.levels.circularity
-        );
-        assert_eq!(
-            Level::of(rock.features.size_m2, t.size_m2),
-            rock.levels.size
-        );
-        assert_eq!(
-            Level::of(rock.features.colour, t.colour),
-            rock.levels.colour
-        );
+        let f = &rock.features;
+        assert_eq!(t.levels(f.circularity, f.size_m2, f.colour), rock.levels);
         let luma =
             0.299 * rock.albedo_rgb[0] + 0.587 * rock.albedo_rgb[1] + 0.114 * rock.albedo_rgb[2];
         assert!((luma - rock.features.colour).abs() < 1e-9);
