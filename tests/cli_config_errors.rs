@@ -40,6 +40,13 @@ fn mission_file_errors_name_the_file_and_the_right_key() {
             "imcts",
         ),
         ("[mission]\nbudget = 1000000\n", "mission.budget", "cost"),
+        // The camera's geometry is a flattened `hal::CameraModel`: a typo beside it is still
+        // refused by name.
+        (
+            "[sim.camera]\nwidth = 320\nnoise_sdt = 2.0\n",
+            "unknown field `noise_sdt`",
+            "widht",
+        ),
         (
             "[mission.perception.feature_thresholds]\ncolour = [0.3, 0.4, 0.5]\n",
             "colour",
@@ -121,6 +128,11 @@ fn rover_file_errors_are_sentences_naming_the_key() {
         ("[ros2]\nnode_name = \"rover 1\"\n", "ros2.node_name"),
         ("[ros2]\nimage_timeout_s = 1e300\n", "ros2.image_timeout_s"),
         ("[ros2]\nhistory_depth = 100000000\n", "ros2.history_depth"),
+        ("[ros2.camera]\nwidht = 320\n", "unknown field `widht`"),
+        (
+            "[ros2.camera]\nground_sampling_m = 0.0\n",
+            "ros2.camera.ground_sampling_m",
+        ),
     ];
     for (text, message) in cases {
         let (code, stderr) = with_config(&dir, &["rover", "--no-record"], "rover.toml", text);

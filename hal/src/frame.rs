@@ -120,7 +120,15 @@ impl Frame {
 ///
 /// Image axes: `u` grows to the right, `v` downwards. The camera is mounted so that the top of
 /// the image points along the rover's +x (forward) and the left of the image along +y (left).
+///
+/// With the `serde` feature it is the `[ros2.camera]` table of a rover file and the geometry
+/// part of the simulator's `[camera]`: missing keys take the default, unknown keys are errors.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct CameraModel {
     /// Image width, pixels.
     pub width: u32,
@@ -132,6 +140,20 @@ pub struct CameraModel {
     pub centre_x_m: f64,
     /// Position of the footprint centre in the rover's body frame, metres left.
     pub centre_y_m: f64,
+}
+
+impl Default for CameraModel {
+    /// The Continuum rover's arm camera: 640 x 480 pixels at 0.5 mm of ground per pixel (a
+    /// footprint 0.32 m across and 0.24 m long) centred 0.5 m ahead of the rover centre.
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            ground_sampling_m: 0.0005,
+            centre_x_m: 0.5,
+            centre_y_m: 0.0,
+        }
+    }
 }
 
 impl CameraModel {

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use hal::FeatureThresholds;
+use hal::{CameraModel, FeatureThresholds};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
@@ -486,20 +486,14 @@ impl Default for PhysicsConfig {
     }
 }
 
-/// The arm camera: image size, ground sampling and mounting, and sensor noise.
+/// The arm camera: its geometry (image size, ground sampling, mounting: `hal::CameraModel`,
+/// whose keys stand in this table beside the noise) and its sensor noise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraConfig {
-    /// Image width, pixels.
-    pub width: u32,
-    /// Image height, pixels.
-    pub height: u32,
-    /// Ground sampling distance, metres per pixel (0.5 mm: a 0.32 m x 0.24 m footprint).
-    pub ground_sampling_m: f64,
-    /// Footprint centre ahead of the rover centre, metres.
-    pub centre_x_m: f64,
-    /// Footprint centre to the left of the rover centre, metres.
-    pub centre_y_m: f64,
+    /// The geometry the lab renders with and reports through `ArmCamera::model`.
+    #[serde(flatten)]
+    pub model: CameraModel,
     /// Standard deviation of the additive sensor noise, 8-bit digital numbers.
     pub noise_std: f64,
 }
@@ -507,13 +501,25 @@ pub struct CameraConfig {
 impl Default for CameraConfig {
     fn default() -> Self {
         Self {
-            width: 640,
-            height: 480,
-            ground_sampling_m: 0.0005,
-            centre_x_m: 0.5,
-            centre_y_m: 0.0,
+            model: CameraModel::default(),
             noise_std: 3.0,
         }
+    }
+}
+
+// The geometry reads as the camera's own (`config.camera.width`), as it did before the noise was
+// set beside a `hal::CameraModel`.
+impl std::ops::Deref for CameraConfig {
+    type Target = CameraModel;
+
+    fn deref(&self) -> &CameraModel {
+        &self.model
+    }
+}
+
+impl std::ops::DerefMut for CameraConfig {
+    fn deref_mut(&mut self) -> &mut CameraModel {
+        &mut self.model
     }
 }
 

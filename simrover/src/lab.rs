@@ -105,14 +105,7 @@ impl MarsLab {
             detail,
         })?;
         let layout = Layout::build(&config, seed)?;
-        let c = &config.camera;
-        let camera = CameraModel {
-            width: c.width,
-            height: c.height,
-            ground_sampling_m: c.ground_sampling_m,
-            centre_x_m: c.centre_x_m,
-            centre_y_m: c.centre_y_m,
-        };
+        let camera = config.camera.model;
         let mut lab = Self {
             physics: Physics::new(&config, &layout.obstacles, Pose2::default())?,
             renderer: Renderer::new(mix64(seed ^ 0x7E47)),

@@ -43,4 +43,4 @@ pub use world::{LocationGrid, Obstacle, ObstacleKind, PowderSample};
 
 // The hal types of the configuration and the ground truth, so that callers need not depend on
 // hal for them.
-pub use hal::{FeatureLevels, FeatureThresholds, Level, LevelThresholds};
+pub use hal::{CameraModel, FeatureLevels, FeatureThresholds, Level, LevelThresholds};

@@ -86,6 +86,66 @@ fn an_array_of_the_wrong_length_is_an_error_not_silently_cut() {
 }
 
 #[test]
+fn the_camera_table_holds_the_hal_camera_model_and_the_noise_under_the_same_keys() {
+    let config = SimConfig::from_toml_str(
+        "[camera]\nwidth = 320\nheight = 200\nground_sampling_m = 0.001\ncentre_x_m = 0.6\n\
+         centre_y_m = -0.05\nnoise_std = 1.5\n",
+        "cam.toml",
+    )
+    .unwrap();
+    let expected = simrover::CameraModel {
+        width: 320,
+        height: 200,
+        ground_sampling_m: 0.001,
+        centre_x_m: 0.6,
+        centre_y_m: -0.05,
+    };
+    assert_eq!(config.camera.model, expected);
+    assert_eq!(config.camera.noise_std, 1.5);
+    // The lab reports the geometry it was given.
+    assert_eq!(
+        hal::ArmCamera::model(&simrover::MarsLab::new(config, 3).unwrap()),
+        expected
+    );
+    // A key left out keeps its default, in either part of the table.
+    let config = SimConfig::from_toml_str("[camera]\ncentre_x_m = 0.7\n", "cam.toml").unwrap();
+    assert_eq!(config.camera.centre_x_m, 0.7);
+    assert_eq!(config.camera.width, 640);
+    assert_eq!(config.camera.noise_std, 3.0);
+    // The table is written as it is read: geometry and noise side by side.
+    let text = SimConfig::default().to_toml_string().unwrap();
+    assert!(
+        text.contains(
+            "[camera]\nwidth = 640\nheight = 480\nground_sampling_m = 0.0005\ncentre_x_m = 0.5\n\
+             centre_y_m = 0.0\nnoise_std = 3.0\n"
+        ),
+        "{text}"
+    );
+}
+
+#[test]
+fn an_unknown_camera_key_is_refused_beside_the_flattened_model() {
+    // The model's keys are read through `serde(flatten)`: a key neither the model nor the noise
+    // knows must still be an error, whatever its position in the table.
+    for (text, key) in [
+        ("[camera]\nnoise_sdt = 2.0\n", "noise_sdt"),
+        (
+            "[camera]\nwidth = 320\ncentre_z_m = 0.1\nnoise_std = 2.0\n",
+            "centre_z_m",
+        ),
+        ("[camera]\nground_sampling = 0.001\n", "ground_sampling"),
+    ] {
+        let err = SimConfig::from_toml_str(text, "cam.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("cam.toml") && err.contains(&format!("unknown field `{key}`")),
+            "{text}: {err}"
+        );
+    }
+}
+
+#[test]
 fn thresholds_read_as_a_pair_or_a_named_table_and_nothing_else() {
     let pair =
         SimConfig::from_toml_str("[rocks.thresholds]\nsize_m2 = [2e-4, 9e-4]\n", "t.toml").unwrap();

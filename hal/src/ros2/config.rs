@@ -100,46 +100,6 @@ impl Default for Ros2Topics {
     }
 }
 
-/// The arm camera's geometry (ROS 2 images do not carry it).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Ros2Camera {
-    /// Image width, pixels.
-    pub width: u32,
-    /// Image height, pixels.
-    pub height: u32,
-    /// Ground sampling distance, metres per pixel.
-    pub ground_sampling_m: f64,
-    /// Footprint centre ahead of the rover, metres (body frame x).
-    pub centre_x_m: f64,
-    /// Footprint centre to the left, metres (body frame y).
-    pub centre_y_m: f64,
-}
-
-impl Default for Ros2Camera {
-    fn default() -> Self {
-        Self {
-            width: 640,
-            height: 480,
-            ground_sampling_m: 0.0005,
-            centre_x_m: 0.5,
-            centre_y_m: 0.0,
-        }
-    }
-}
-
-impl From<Ros2Camera> for CameraModel {
-    fn from(c: Ros2Camera) -> Self {
-        CameraModel {
-            width: c.width,
-            height: c.height,
-            ground_sampling_m: c.ground_sampling_m,
-            centre_x_m: c.centre_x_m,
-            centre_y_m: c.centre_y_m,
-        }
-    }
-}
-
 /// The ROS 2 backend's configuration (`[ros2]` of a rover file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -180,8 +140,8 @@ pub struct Ros2Config {
     /// With `lamp = "service"`, a switch not answered within this is `HalError::Timeout`
     /// (the request is repeated meanwhile; switching is idempotent), seconds.
     pub lamp_timeout_s: f64,
-    /// The arm camera.
-    pub camera: Ros2Camera,
+    /// The arm camera's geometry (ROS 2 images do not carry it).
+    pub camera: CameraModel,
 }
 
 impl Default for Ros2Config {
@@ -203,7 +163,7 @@ impl Default for Ros2Config {
             lamp: LampInterface::Topic,
             service_mapping: ServiceMapping::Enhanced,
             lamp_timeout_s: 2.0,
-            camera: Ros2Camera::default(),
+            camera: CameraModel::default(),
         }
     }
 }
@@ -362,6 +322,32 @@ mod tests {
             ..Ros2Config::default()
         };
         assert!(c.validate().unwrap_err().starts_with("ros2.node_name"));
+    }
+
+    #[test]
+    fn the_example_rover_files_camera_is_the_hal_camera_model_and_typos_are_refused() {
+        let text = include_str!("../../../examples/rover.toml");
+        let file: toml::Table = toml::from_str(text).unwrap();
+        let ros2: Ros2Config = file["ros2"].clone().try_into().unwrap();
+        assert_eq!(ros2.validate(), Ok(()));
+        assert_eq!(
+            ros2.camera,
+            CameraModel {
+                width: 640,
+                height: 480,
+                ground_sampling_m: 0.0005,
+                centre_x_m: 0.5,
+                centre_y_m: 0.0,
+            }
+        );
+        let part: Ros2Config = toml::from_str("[camera]\ncentre_y_m = 0.05\n").unwrap();
+        assert_eq!(part.camera.centre_y_m, 0.05);
+        assert_eq!(part.camera.width, CameraModel::default().width);
+        let err = toml::from_str::<Ros2Config>("[camera]\ncentre_y = 0.05\n").unwrap_err();
+        assert!(
+            err.to_string().contains("unknown field `centre_y`"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -22,8 +22,8 @@ mod rover;
 mod tally;
 
 pub use config::{
-    LampInterface, PoseStamp, PoseType, Ros2Camera, Ros2Config, Ros2Topics, ServiceMapping,
-    MAX_HISTORY_DEPTH, MAX_WAIT_S,
+    LampInterface, PoseStamp, PoseType, Ros2Config, Ros2Topics, ServiceMapping, MAX_HISTORY_DEPTH,
+    MAX_WAIT_S,
 };
 pub use device::{DeviceCommands, Ros2Device};
 pub use rover::Ros2Rover;

@@ -384,7 +384,7 @@ impl ArmCamera for Ros2Rover {
     }
 
     fn model(&self) -> CameraModel {
-        self.config.camera.into()
+        self.config.camera
     }
 }
 
