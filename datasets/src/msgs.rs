@@ -2,8 +2,17 @@
 //! schema text (the `.msg` definitions with the dependent definitions appended after
 //! `================================================================================` and
 //! `MSG: pkg/Type` lines, as `ros2 bag` writes them).
+//!
+//! The structs are flat records for this hand-written codec (a header is its stamp and frame,
+//! a pose its position and quaternion as arrays); `hal::ros2::msgs` mirrors the `.msg`
+//! definitions field for field for serde, and the tests decode each codec's bytes with the
+//! other. What both must agree on, type names, stamps and headings, is `hal::ros_msg`.
+
+use hal::ros_msg;
 
 use crate::cdr::{CdrReader, CdrWriter};
+
+pub use hal::ros_msg::{quaternion_to_yaw, seconds_to_ns, yaw_to_quaternion};
 
 const SEP: &str =
     "\n================================================================================\nMSG: ";
@@ -84,21 +93,21 @@ pub fn schema_text(name: &str) -> Option<String> {
 }
 
 /// `sensor_msgs/msg/Image`.
-pub const IMAGE: &str = "sensor_msgs/msg/Image";
+pub const IMAGE: &str = ros_msg::IMAGE.full;
 /// `sensor_msgs/msg/CameraInfo`.
-pub const CAMERA_INFO: &str = "sensor_msgs/msg/CameraInfo";
+pub const CAMERA_INFO: &str = ros_msg::CAMERA_INFO.full;
 /// `geometry_msgs/msg/PoseStamped`.
-pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
+pub const POSE_STAMPED: &str = ros_msg::POSE_STAMPED.full;
 /// `nav_msgs/msg/Odometry` (read, as rovers publish their localisation so).
-pub const ODOMETRY: &str = "nav_msgs/msg/Odometry";
+pub const ODOMETRY: &str = ros_msg::ODOMETRY.full;
 /// `geometry_msgs/msg/Twist`.
-pub const TWIST: &str = "geometry_msgs/msg/Twist";
+pub const TWIST: &str = ros_msg::TWIST.full;
 /// `std_msgs/msg/Bool`.
-pub const BOOL: &str = "std_msgs/msg/Bool";
+pub const BOOL: &str = ros_msg::BOOL.full;
 /// `std_msgs/msg/String`.
-pub const STRING: &str = "std_msgs/msg/String";
+pub const STRING: &str = ros_msg::STRING.full;
 /// `nav_msgs/msg/OccupancyGrid`.
-pub const OCCUPANCY_GRID: &str = "nav_msgs/msg/OccupancyGrid";
+pub const OCCUPANCY_GRID: &str = ros_msg::OCCUPANCY_GRID.full;
 
 /// `builtin_interfaces/Time` and `std_msgs/Header` together: a stamp and a frame id.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,19 +121,20 @@ pub struct Header {
 }
 
 impl Header {
-    /// A header stamped `stamp_s` seconds (negative or non-finite stamps become 0).
+    /// A header stamped `stamp_s` seconds, to the nearest nanosecond (negative or non-finite
+    /// stamps become 0).
     pub fn at(stamp_s: f64, frame_id: &str) -> Self {
-        let ns = seconds_to_ns(stamp_s);
+        let (sec, nanosec) = ros_msg::stamp_from_seconds(stamp_s);
         Self {
-            sec: (ns / 1_000_000_000).min(i32::MAX as u64) as i32,
-            nanosec: (ns % 1_000_000_000) as u32,
+            sec,
+            nanosec,
             frame_id: frame_id.to_string(),
         }
     }
 
     /// The stamp, seconds.
     pub fn stamp_s(&self) -> f64 {
-        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+        ros_msg::stamp_seconds(self.sec, self.nanosec)
     }
 
     fn write(&self, w: &mut CdrWriter) {
@@ -139,15 +149,6 @@ impl Header {
             nanosec: r.u32("header.stamp.nanosec")?,
             frame_id: r.string("header.frame_id")?,
         })
-    }
-}
-
-/// Seconds to whole nanoseconds (negative or non-finite become 0).
-pub fn seconds_to_ns(stamp_s: f64) -> u64 {
-    if stamp_s.is_finite() && stamp_s > 0.0 {
-        (stamp_s * 1e9).round() as u64
-    } else {
-        0
     }
 }
 
@@ -555,16 +556,4 @@ fn read_camera_info(r: &mut CdrReader) -> Result<CameraInfoMsg, String> {
         ],
         roi_do_rectify: r.u8("roi.do_rectify")? != 0,
     })
-}
-
-/// The quaternion of a rotation by `yaw_rad` about z.
-pub fn yaw_to_quaternion(yaw_rad: f64) -> [f64; 4] {
-    let (s, c) = (yaw_rad / 2.0).sin_cos();
-    [0.0, 0.0, s, c]
-}
-
-/// The yaw of a quaternion (rotation about z, radians in (-pi, pi]).
-pub fn quaternion_to_yaw(q: [f64; 4]) -> f64 {
-    let [x, y, z, w] = q;
-    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
 }

@@ -3,7 +3,8 @@
 //! in) and the traits the executive uses to talk to the arm camera, the UV lamp, the
 //! omni-directional drive, localisation and the clock, with one error type, and the a-priori
 //! occupancy map a rover is given. Units and frames follow REP-103: metres, radians, x forward,
-//! y left, counter-clockwise positive. It depends on no other workspace crate.
+//! y left, counter-clockwise positive. [`ros_msg`] holds what the ROS 2 backend (feature `ros2`)
+//! and the mission logs agree on about ROS 2 messages. It depends on no other workspace crate.
 
 mod error;
 mod frame;
@@ -18,6 +19,8 @@ pub use geometry::{wrap_angle_rad, Pose2, Twist2};
 pub use levels::{FeatureLevels, FeatureThresholds, Level, LevelThresholds, ThresholdsError};
 pub use occupancy::OccupancyGrid;
 pub use traits::{ArmCamera, Clock, Localization, OmniDrive, Rover, UvLamp};
+
+pub mod ros_msg;
 
 #[cfg(feature = "ros2")]
 pub mod ros2;

@@ -7,9 +7,10 @@ use ros2_client::{Publisher, Server, Subscription};
 use crate::error::HalError;
 use crate::frame::Frame;
 use crate::geometry::{Pose2, Twist2};
+use crate::ros_msg as types;
 
 use super::config::{LampInterface, PoseType, Ros2Config};
-use super::link::{drain, types, Link};
+use super::link::{drain, Link};
 use super::msgs::{
     frame_to_image, msg_to_twist, pose2_to_pose, Bool, Header, Image, Odometry, PoseStamped,
     PoseWithCovariance, SetBoolRequest, SetBoolResponse, Time, Twist,

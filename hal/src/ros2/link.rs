@@ -10,6 +10,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use crate::error::HalError;
+use crate::ros_msg::RosType;
 
 use super::config::Ros2Config;
 use super::tally::Tally;
@@ -90,7 +91,11 @@ impl Link {
     fn topic(
         &self,
         topic: &str,
-        (package, type_name): (&str, &str),
+        RosType {
+            package,
+            name: type_name,
+            ..
+        }: RosType,
         reliable: bool,
     ) -> Result<ros2_client::dds::rustdds::Topic, HalError> {
         let (ns, base) = split(topic);
@@ -109,7 +114,7 @@ impl Link {
     pub(crate) fn publisher<M: Serialize>(
         &mut self,
         topic: &str,
-        ty: (&str, &str),
+        ty: RosType,
         command: bool,
     ) -> Result<Publisher<M>, HalError> {
         let reliable = command && self.reliable;
@@ -124,7 +129,7 @@ impl Link {
     pub(crate) fn subscription<M: DeserializeOwned + 'static>(
         &mut self,
         topic: &str,
-        ty: (&str, &str),
+        ty: RosType,
         command: bool,
     ) -> Result<Subscription<M>, HalError> {
         let reliable = command && self.reliable;
@@ -142,7 +147,11 @@ impl Link {
     fn service<T>(
         &mut self,
         name: &str,
-        (package, type_name): (&str, &str),
+        RosType {
+            package,
+            name: type_name,
+            ..
+        }: RosType,
         create: impl FnOnce(
             &mut Node,
             &Name,
@@ -167,7 +176,7 @@ impl Link {
     pub(crate) fn client<Req: Message + Clone + 'static, Resp: Message + 'static>(
         &mut self,
         name: &str,
-        ty: (&str, &str),
+        ty: RosType,
         mapping: ros2_client::ServiceMapping,
     ) -> Result<Client<Req, Resp>, HalError> {
         self.service(name, ty, |node, service, ty, qos| {
@@ -179,24 +188,13 @@ impl Link {
     pub(crate) fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
         &mut self,
         name: &str,
-        ty: (&str, &str),
+        ty: RosType,
         mapping: ros2_client::ServiceMapping,
     ) -> Result<Server<Req, Resp>, HalError> {
         self.service(name, ty, |node, service, ty, qos| {
             node.create_server(mapping, service, ty, qos.clone(), qos)
         })
     }
-}
-
-/// ROS 2 type names.
-pub(crate) mod types {
-    pub(crate) const IMAGE: (&str, &str) = ("sensor_msgs", "Image");
-    pub(crate) const POSE_STAMPED: (&str, &str) = ("geometry_msgs", "PoseStamped");
-    pub(crate) const ODOMETRY: (&str, &str) = ("nav_msgs", "Odometry");
-    pub(crate) const TWIST: (&str, &str) = ("geometry_msgs", "Twist");
-    pub(crate) const BOOL: (&str, &str) = ("std_msgs", "Bool");
-    pub(crate) const SET_BOOL: (&str, &str) = ("std_srvs", "SetBool");
-    pub(crate) const OCCUPANCY_GRID: (&str, &str) = ("nav_msgs", "OccupancyGrid");
 }
 
 /// Takes every queued message; those that do not deserialise (malformed on the wire) are

@@ -1,5 +1,6 @@
 //! The ROS 2 messages the backend speaks, as serde structs whose fields follow the `.msg`
-//! definitions field for field (CDR is positional: order and widths are the wire format).
+//! definitions field for field (CDR is positional: order and widths are the wire format). Type
+//! names, stamps and headings follow [`crate::ros_msg`], as the mission logs do.
 
 use serde::de::{Error as _, SeqAccess, Visitor};
 use serde::ser::SerializeTuple as _;
@@ -8,6 +9,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use crate::error::HalError;
 use crate::frame::{Frame, PixelEncoding};
 use crate::geometry::{Pose2, Twist2};
+use crate::ros_msg::{quaternion_to_yaw, stamp_from_seconds, stamp_seconds, yaw_to_quaternion};
 
 /// `builtin_interfaces/msg/Time`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -19,23 +21,15 @@ pub struct Time {
 }
 
 impl Time {
-    /// A stamp of `seconds` (negative or non-finite become 0).
+    /// A stamp of `seconds` to the nearest nanosecond (negative or non-finite become 0).
     pub fn from_seconds(seconds: f64) -> Self {
-        let s = if seconds.is_finite() {
-            seconds.max(0.0)
-        } else {
-            0.0
-        };
-        let sec = s.floor().min(f64::from(i32::MAX));
-        Self {
-            sec: sec as i32,
-            nanosec: (((s - sec) * 1e9) as u32).min(999_999_999),
-        }
+        let (sec, nanosec) = stamp_from_seconds(seconds);
+        Self { sec, nanosec }
     }
 
     /// The stamp in seconds.
     pub fn seconds(&self) -> f64 {
-        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+        stamp_seconds(self.sec, self.nanosec)
     }
 }
 
@@ -364,26 +358,20 @@ pub fn pose_to_pose2(pose: &Pose) -> Result<Pose2, HalError> {
             ),
         ));
     }
-    let (x, y, z, w) = (q.x / norm, q.y / norm, q.z / norm, q.w / norm);
-    let yaw = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
+    let yaw = quaternion_to_yaw([q.x / norm, q.y / norm, q.z / norm, q.w / norm]);
     Ok(Pose2::new(p.x, p.y, yaw))
 }
 
 /// A planar pose as a pose (z = 0, rotation about z).
 pub fn pose2_to_pose(pose: Pose2) -> Pose {
-    let (s, c) = (0.5 * pose.theta_rad).sin_cos();
+    let [x, y, z, w] = yaw_to_quaternion(pose.theta_rad);
     Pose {
         position: Point {
             x: pose.x_m,
             y: pose.y_m,
             z: 0.0,
         },
-        orientation: Quaternion {
-            x: 0.0,
-            y: 0.0,
-            z: s,
-            w: c,
-        },
+        orientation: Quaternion { x, y, z, w },
     }
 }
 

@@ -16,10 +16,11 @@ use ros2_client::{Client, Publisher, Subscription};
 use crate::error::HalError;
 use crate::frame::{CameraModel, Frame};
 use crate::geometry::{Pose2, Twist2};
+use crate::ros_msg as types;
 use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
 
 use super::config::{LampInterface, PoseStamp, PoseType, Ros2Config};
-use super::link::{drain, types, Link};
+use super::link::{drain, Link};
 use super::msgs::{
     check_image, image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry,
     PoseStamped, SetBoolRequest, SetBoolResponse, Time, Twist,
