@@ -1,5 +1,5 @@
 //! Pieces shared by the belief maps of every study: Shannon entropy, normalisation of log-beliefs,
-//! and the Gaussian spatial kernel of the paper's Sec. VI-B that lets one observation inform the
+//! the recognition score against ground truth, and the Gaussian spatial kernel of the paper's Sec. VI-B that lets one observation inform the
 //! neighbours of the cell it was made in.
 
 use serde::{Deserialize, Serialize};
@@ -18,6 +18,25 @@ pub fn softmax_into(logits: &[f64], out: &mut [f64]) {
         sum += *o;
     }
     out.iter_mut().for_each(|o| *o /= sum);
+}
+
+/// The recognition score of a belief map: the mean belief in each cell's true class, over the
+/// cells whose class is known. Each item is a cell's distribution and its true class (`None`
+/// leaves the cell out); a class the distribution does not hold has belief 0. With no known
+/// cell the score is 0.
+pub fn recognition<'a>(cells: impl IntoIterator<Item = (&'a [f64], Option<usize>)>) -> f64 {
+    let (mut total, mut known) = (0.0, 0usize);
+    for (p, truth) in cells {
+        if let Some(t) = truth {
+            total += p.get(t).copied().unwrap_or(0.0);
+            known += 1;
+        }
+    }
+    if known == 0 {
+        0.0
+    } else {
+        total / known as f64
+    }
 }
 
 /// Settings of the spatial kernel, in location cells.
@@ -98,6 +117,18 @@ impl SpatialKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn recognition_is_the_mean_belief_in_the_truth_over_the_known_cells() {
+        let cells: [&[f64]; 4] = [&[0.7, 0.2, 0.1], &[0.1, 0.1, 0.8], &[0.5, 0.5, 0.0], &[1.0]];
+        let truth = [Some(0), Some(1), None, Some(2)];
+        // (0.7 + 0.1 + 0) / 3: the unknown cell is left out, a class the cell's distribution
+        // does not hold has belief 0.
+        let score = recognition(cells.iter().copied().zip(truth));
+        assert!((score - 0.8 / 3.0).abs() < 1e-15, "{score}");
+        assert_eq!(recognition(cells.iter().copied().zip([None; 4])), 0.0);
+        assert_eq!(recognition(std::iter::empty()), 0.0);
+    }
 
     #[test]
     fn entropy_of_uniform_and_certain() {

@@ -4,8 +4,9 @@
 //! domain's [`GainModel`]). Study-specific planners (the Mars study's fixed cycle, the MVP
 //! lawnmower) live with their study.
 //!
-//! [`belief`] holds what the studies' belief maps share: the entropy of a distribution and the
-//! spatial kernel that spreads a reading's evidence to the cells around it.
+//! [`belief`] holds what the studies' belief maps share: the entropy of a distribution, the
+//! recognition score of a map against ground truth, and the spatial kernel that spreads a
+//! reading's evidence to the cells around it.
 //!
 //! Planners only ever see the robot's belief through the domain's simulator: observations in
 //! planning are sampled from the belief, never from ground truth.

@@ -16,7 +16,7 @@ use datasets::{
 use hal::OccupancyGrid;
 use knowledge::mars_network;
 use simrover::LocationType;
-use studies::mars::Sensor;
+use studies::mars::{Sensor, LOCATION_TYPES};
 
 use super::mission::{load, sensor_footprints};
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -303,7 +303,7 @@ fn ground_truth(
             Ok(RosMsg::OccupancyGrid(g)) if g.data.len() == cells => Some(
                 g.data
                     .iter()
-                    .map(|&v| usize::try_from(v).ok().filter(|&v| v < 3))
+                    .map(|&v| usize::try_from(v).ok().filter(|&v| v < LOCATION_TYPES))
                     .collect(),
             ),
             _ => None,
@@ -359,20 +359,17 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let report = evaluate(&mut replay, &setup);
     let cells = report.belief.grid() * report.belief.rows();
     let truth = ground_truth(&contents, &topics, cells);
-    let recognition = truth.as_ref().map(|truth| {
-        let scored: Vec<f64> = truth
-            .iter()
-            .enumerate()
-            .filter_map(|(i, t)| t.map(|t| report.belief.probabilities(i)[t]))
-            .collect();
-        scored.iter().sum::<f64>() / scored.len().max(1) as f64
-    });
+    let recognition = truth
+        .as_ref()
+        .map(|truth| report.belief.recognition_of(truth.iter().copied()));
     let accuracy = truth.as_ref().map(|truth| {
         let (mut right, mut n) = (0usize, 0usize);
         for (i, t) in truth.iter().enumerate() {
             if let Some(t) = *t {
                 let p = report.belief.probabilities(i);
-                let best = (0..3).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap_or(0);
+                let best = (0..p.len())
+                    .max_by(|&a, &b| p[a].total_cmp(&p[b]))
+                    .unwrap_or(0);
                 right += usize::from(best == t);
                 n += 1;
             }

@@ -20,8 +20,7 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use simrover::{LocationType, MarsLab, SimConfig};
-use studies::mars::MarsBelief;
-use studies::mars::{MarsPolicy, PolicyKind, Sensor};
+use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
 use studies::stats::{paired_comparison, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
@@ -152,9 +151,10 @@ fn decision_json(step: &StepRecord, index: usize) -> String {
     doc.to_string()
 }
 
-/// One belief map per location type: `P(L = k)` in percent, row-major from the map origin.
+/// One belief map per location type of the network: `P(L = k)` in percent, row-major from the
+/// map origin.
 fn belief_layers(belief: &MarsBelief, cells: usize) -> Vec<Vec<i8>> {
-    (0..3)
+    (0..LOCATION_TYPES)
         .map(|k| {
             (0..cells)
                 .map(|i| {
@@ -241,26 +241,11 @@ pub(super) fn lab_site(lab: &MarsLab) -> MissionSite {
 
 /// The mean belief in the true type over the cells whose type is known.
 pub(super) fn recognition(log: &MissionLog, truth: &[Option<usize>]) -> f64 {
-    recognition_where(log, truth, |_| true)
-}
-
-/// The mean belief in the true type over the cells whose type is known and `keep(cell)` holds.
-fn recognition_where(
-    log: &MissionLog,
-    truth: &[Option<usize>],
-    keep: impl Fn(usize) -> bool,
-) -> f64 {
-    let scored: Vec<f64> = truth
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| keep(*i))
-        .filter_map(|(i, t)| t.map(|t| log.belief.probabilities(i)[t]))
-        .collect();
-    scored.iter().sum::<f64>() / scored.len().max(1) as f64
+    log.belief.recognition_of(truth.iter().copied())
 }
 
 /// The recognition score of a belief that knows nothing: one over the number of location types.
-const UNIFORM_RECOGNITION: f64 = 1.0 / studies::mars::LOCATION_TYPES as f64;
+const UNIFORM_RECOGNITION: f64 = 1.0 / LOCATION_TYPES as f64;
 
 /// What a recording holds, or why it failed.
 pub(super) type RecordingOutcome = Option<Result<RecordingStats, String>>;
@@ -359,7 +344,12 @@ fn fly(
         .count();
     Ok(Outcome {
         recognition: recognition(&log, &truth),
-        recognition_reachable: recognition_where(&log, &truth, |i| reachable[i]),
+        recognition_reachable: log.belief.recognition_of(
+            truth
+                .iter()
+                .zip(&reachable)
+                .map(|(t, &reach)| t.filter(|_| reach)),
+        ),
         reachable_share: reachable_known as f64 / known as f64,
         collisions: lab.collisions(),
         truth,

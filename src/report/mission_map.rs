@@ -162,8 +162,10 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
     // Legend.
     let y = 2 * panel_h + 3 * MARGIN + 30;
     let mut x = MARGIN;
-    let items: Vec<(RGBColor, String)> = (0..3)
-        .map(|k| (TYPE_COLOURS[k], picture.type_names[k].clone()))
+    let items: Vec<(RGBColor, String)> = TYPE_COLOURS
+        .iter()
+        .zip(&picture.type_names)
+        .map(|(colour, name)| (*colour, name.clone()))
         .chain([
             (RED, "obstacle".to_string()),
             (RGBColor(30, 90, 220), "camera".to_string()),

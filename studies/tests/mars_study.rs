@@ -423,3 +423,40 @@ fn every_cell_of_an_open_map_is_reachable_and_ridges_are_not() {
         }
     }
 }
+
+#[test]
+fn recognition_is_the_mean_belief_in_the_true_type_over_the_known_cells() {
+    let s = setting();
+    let mut belief = s.prior_belief();
+    for (cell, reading) in [(10 * 32 + 10, 2), (20 * 32 + 3, 0), (5, 1)] {
+        belief.update(
+            &MarsObservation::Uv { cell, reading },
+            &s.model,
+            &s.footprints,
+        );
+    }
+    let mut rng = PlanRng::seed_from_u64(5);
+    let world = MarsWorld::generate(&s.config, &s.model, &mut rng);
+    let truth = world.location_types();
+    let cells = truth.len();
+    let by_hand = |known: &dyn Fn(usize) -> bool| {
+        let scored: Vec<f64> = (0..cells)
+            .filter(|&i| known(i))
+            .map(|i| belief.probabilities(i)[usize::from(truth[i])])
+            .collect();
+        scored.iter().sum::<f64>() / scored.len() as f64
+    };
+    let all = belief.recognition(truth);
+    assert!((all - by_hand(&|_| true)).abs() < 1e-12, "{all}");
+    // The score of the mission executive and of `dataset eval`, where the truth of some cells
+    // is unknown: those cells are left out, not counted as wrong.
+    let odd = |i: usize| i % 2 == 1;
+    let part = belief.recognition_of((0..cells).map(|i| odd(i).then(|| usize::from(truth[i]))));
+    assert!((part - by_hand(&odd)).abs() < 1e-12, "{part}");
+    assert_eq!(
+        belief.recognition_of(truth.iter().map(|&t| Some(usize::from(t)))),
+        all
+    );
+    // The updated cells moved away from the prior, so the two subsets score differently.
+    assert!((part - all).abs() > 1e-6, "{part} {all}");
+}

@@ -145,6 +145,19 @@ fn readings_teach_the_robot_the_terrain_water_correlation() {
     // Each observed cell contributes one family posterior: alpha sums to 9 + cells observed.
     let cells = (0..400).step_by(3).count() as f64;
     assert!((belief.alpha().iter().sum::<f64>() - (9.0 + cells)).abs() < 1e-9);
+    // The recognition score is the mean belief in each cell's true water class, and what was
+    // learned lifts it above the prior's.
+    let water = world.water();
+    let by_hand = (0..water.len())
+        .map(|i| belief.water(i)[usize::from(water[i])])
+        .sum::<f64>()
+        / water.len() as f64;
+    assert!((belief.recognition(water) - by_hand).abs() < 1e-12);
+    let prior = s.prior_belief(None, None).unwrap().recognition(water);
+    assert!(
+        by_hand > prior + 0.01,
+        "{by_hand} after reading, {prior} before"
+    );
 }
 
 #[test]

@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use super::geometry::Footprints;
 use super::model::{LogMessage, MarsModel, LOCATION_TYPES};
 use super::world::MarsObservation;
-use planning::belief::{entropy, softmax_into, SpatialKernel};
+use planning::belief::{entropy, recognition, softmax_into, SpatialKernel};
 
 #[derive(Debug, Clone)]
 struct RockBelief {
@@ -137,15 +137,16 @@ impl MarsBelief {
         self.seen.iter().map(|w| u64::from(w.count_ones())).sum()
     }
 
-    /// Mean over cells of the belief in each cell's true type (the recognition score).
+    /// Mean over cells of the belief in each cell's true type (the recognition score), the
+    /// true type of every cell given in cell order.
     pub fn recognition(&self, truth: &[u8]) -> f64 {
-        let total: f64 = self
-            .probs
-            .iter()
-            .zip(truth)
-            .map(|(p, &t)| p[usize::from(t)])
-            .sum();
-        total / self.probs.len() as f64
+        self.recognition_of(truth.iter().map(|&t| Some(usize::from(t))))
+    }
+
+    /// The recognition score against a truth that may be unknown in places: the mean belief in
+    /// the true type over the cells (in cell order) whose type is given.
+    pub fn recognition_of(&self, truth: impl IntoIterator<Item = Option<usize>>) -> f64 {
+        recognition(self.probs.iter().map(|p| p.as_slice()).zip(truth))
     }
 
     /// Folds an observation into the belief.

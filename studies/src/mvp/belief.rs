@@ -12,7 +12,7 @@
 //! it against the engine).
 
 use knowledge::{BayesNet, DirichletCpt, DirichletError, Evidence, VarId};
-use planning::belief::{entropy, SpatialKernel};
+use planning::belief::{entropy, recognition, SpatialKernel};
 
 use super::world::CLASSES;
 
@@ -145,13 +145,8 @@ impl MvpBelief {
 
     /// Mean over cells of the belief in each cell's true water class.
     pub fn recognition(&self, water: &[u8]) -> f64 {
-        let total: f64 = self
-            .water
-            .iter()
-            .zip(water)
-            .map(|(p, &w)| p[usize::from(w)])
-            .sum();
-        total / self.water.len() as f64
+        let truth = water.iter().map(|&w| Some(usize::from(w)));
+        recognition(self.water.iter().map(|p| p.as_slice()).zip(truth))
     }
 
     pub(crate) fn log_prior_t(&self, cell: usize) -> &[f64; CLASSES] {
