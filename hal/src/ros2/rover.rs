@@ -524,8 +524,8 @@ impl Clock for Ros2Rover {
         self.start.elapsed().as_secs_f64()
     }
 
-    /// Sleeps `dt_s`, looking at the subscriptions every [`POLL_PERIOD`] meanwhile, so that
-    /// no message is pushed out of a full queue unchecked.
+    /// Sleeps `dt_s`, looking at the subscriptions every `POLL_PERIOD` (20 ms) meanwhile, so
+    /// that no message is pushed out of a full queue unchecked.
     fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
         let Some(total) = (dt_s >= 0.0)
             .then(|| Duration::try_from_secs_f64(dt_s).ok())
