@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use hal::{CameraModel, FeatureThresholds};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
@@ -147,31 +148,6 @@ impl Default for RegionConfig {
             count: 8,
             boundary_warp_m: 0.35,
             grid_m: 0.02,
-        }
-    }
-}
-
-/// Thresholds between low/medium and medium/high of each rock feature, in its physical unit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FeatureThresholds {
-    /// Circularity `4 pi A / P^2` of the rock's outline (1 for a disc).
-    #[serde(deserialize_with = "crate::arrays::exact")]
-    pub circularity: [f64; 2],
-    /// Area of the rock's outline, square metres.
-    #[serde(deserialize_with = "crate::arrays::exact")]
-    pub size_m2: [f64; 2],
-    /// Brightness: Rec. 601 luma of the rock's albedo, 0 to 1 (bare ground is about 0.48).
-    #[serde(deserialize_with = "crate::arrays::exact")]
-    pub colour: [f64; 2],
-}
-
-impl Default for FeatureThresholds {
-    fn default() -> Self {
-        Self {
-            circularity: [0.72, 0.84],
-            size_m2: [3.0e-4, 8.0e-4],
-            colour: [0.38, 0.52],
         }
     }
 }
@@ -510,20 +486,14 @@ impl Default for PhysicsConfig {
     }
 }
 
-/// The arm camera: image size, ground sampling and mounting, and sensor noise.
+/// The arm camera: its geometry (image size, ground sampling, mounting: `hal::CameraModel`,
+/// whose keys stand in this table beside the noise) and its sensor noise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraConfig {
-    /// Image width, pixels.
-    pub width: u32,
-    /// Image height, pixels.
-    pub height: u32,
-    /// Ground sampling distance, metres per pixel (0.5 mm: a 0.32 m x 0.24 m footprint).
-    pub ground_sampling_m: f64,
-    /// Footprint centre ahead of the rover centre, metres.
-    pub centre_x_m: f64,
-    /// Footprint centre to the left of the rover centre, metres.
-    pub centre_y_m: f64,
+    /// The geometry the lab renders with and reports through `ArmCamera::model`.
+    #[serde(flatten)]
+    pub model: CameraModel,
     /// Standard deviation of the additive sensor noise, 8-bit digital numbers.
     pub noise_std: f64,
 }
@@ -531,13 +501,25 @@ pub struct CameraConfig {
 impl Default for CameraConfig {
     fn default() -> Self {
         Self {
-            width: 640,
-            height: 480,
-            ground_sampling_m: 0.0005,
-            centre_x_m: 0.5,
-            centre_y_m: 0.0,
+            model: CameraModel::default(),
             noise_std: 3.0,
         }
+    }
+}
+
+// The geometry reads as the camera's own (`config.camera.width`), as it did before the noise was
+// set beside a `hal::CameraModel`.
+impl std::ops::Deref for CameraConfig {
+    type Target = CameraModel;
+
+    fn deref(&self) -> &CameraModel {
+        &self.model
+    }
+}
+
+impl std::ops::DerefMut for CameraConfig {
+    fn deref_mut(&mut self) -> &mut CameraModel {
+        &mut self.model
     }
 }
 
@@ -766,9 +748,10 @@ impl SimConfig {
         c.positive("rocks.grid_m", k.grid_m);
         c.non_negative("rocks.min_gap_m", k.min_gap_m);
         c.probability("rocks.valuable_fraction", k.valuable_fraction);
-        c.range("rocks.thresholds.circularity", k.thresholds.circularity);
-        c.range("rocks.thresholds.size_m2", k.thresholds.size_m2);
-        c.range("rocks.thresholds.colour", k.thresholds.colour);
+        let t = &k.thresholds;
+        c.range("rocks.thresholds.circularity", t.circularity.as_pair());
+        c.range("rocks.thresholds.size_m2", t.size_m2.as_pair());
+        c.range("rocks.thresholds.colour", t.colour.as_pair());
         for (name, ranges, lo, hi) in [
             ("rocks.circularity_ranges", &k.circularity_ranges, 0.3, 0.99),
             ("rocks.size_ranges_m2", &k.size_ranges_m2, 1e-6, 0.05),

@@ -16,10 +16,11 @@ use ros2_client::{Client, Publisher, Subscription};
 use crate::error::HalError;
 use crate::frame::{CameraModel, Frame};
 use crate::geometry::{Pose2, Stamped, Twist2};
+use crate::ros_msg as types;
 use crate::traits::{ArmCamera, Clock, Localization, OmniDrive, UvLamp};
 
 use super::config::{LampInterface, PoseStamp, PoseType, Ros2Config};
-use super::link::{drain, types, Link};
+use super::link::{drain, Link};
 use super::msgs::{
     check_image, image_to_frame, pose_to_pose2, twist_to_msg, Bool, Image, OccupancyGrid, Odometry,
     PoseStamped, SetBoolRequest, SetBoolResponse, Time, Twist,
@@ -384,7 +385,7 @@ impl ArmCamera for Ros2Rover {
     }
 
     fn model(&self) -> CameraModel {
-        self.config.camera.into()
+        self.config.camera
     }
 }
 
@@ -523,8 +524,8 @@ impl Clock for Ros2Rover {
         self.start.elapsed().as_secs_f64()
     }
 
-    /// Sleeps `dt_s`, looking at the subscriptions every `POLL_PERIOD` (20 ms) meanwhile, so that
-    /// no message is pushed out of a full queue unchecked.
+    /// Sleeps `dt_s`, looking at the subscriptions every `POLL_PERIOD` (20 ms) meanwhile, so
+    /// that no message is pushed out of a full queue unchecked.
     fn wait(&mut self, dt_s: f64) -> Result<(), HalError> {
         let Some(total) = (dt_s >= 0.0)
             .then(|| Duration::try_from_secs_f64(dt_s).ok())
