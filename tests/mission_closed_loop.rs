@@ -4,16 +4,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use autonomy::mission::{
-    run_mission, HardwareFailure, MissionConfig, MissionEnd, MissionLog, MissionSetup, MissionSite,
+    run_mission, HardwareFailure, MissionConfig, MissionEnd, MissionLog, MissionSetup,
 };
-use autonomy::occupancy::KeepOut;
 use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
-use knowledge::mars_network;
-use planning::{derive_seed, PlanRng};
-use rand::SeedableRng;
 use simrover::{MarsLab, SimConfig};
 use studies::mars::{MarsPolicy, PolicyKind, Sensor};
 
@@ -26,37 +22,11 @@ fn faulty() -> SimConfig {
     sim
 }
 
-/// A lab for `seed` and a mission set up on it, the rover teleported to a safe lattice pose.
+/// A lab for `seed` and a mission set up on it, the rover teleported to a safe lattice pose:
+/// the builder every lab mission uses.
 fn prepare(sim: &SimConfig, config: &MissionConfig, seed: u64) -> (MarsLab, MissionSetup) {
-    let mut lab = MarsLab::new(sim.clone(), seed).unwrap();
-    let site = MissionSite {
-        occupancy: lab.occupancy().clone(),
-        keep_out: lab
-            .rocks()
-            .iter()
-            .filter(|r| r.valuable)
-            .map(|r| KeepOut {
-                x_m: r.centre_m.0,
-                y_m: r.centre_m.1,
-                radius_m: r.radius_m,
-            })
-            .collect(),
-        arena_m: lab.arena_m(),
-        rover_radius_m: lab.rover_radius_m(),
-    };
-    let setup = MissionSetup::for_rover(config.clone(), &mars_network().unwrap(), site, &lab, None)
-        .unwrap();
-    let mut rng = PlanRng::seed_from_u64(derive_seed(seed, &[1]));
-    let start = (0..1000)
-        .find_map(|_| {
-            let pose = lab.sample_free_pose(&mut rng, setup.safety.clearance_m)?;
-            let lattice = setup.nearest_safe_pose(pose)?;
-            let world = setup.world_pose(lattice);
-            lab.check_pose(world).ok().map(|_| world)
-        })
-        .unwrap();
-    lab.teleport(start).unwrap();
-    (lab, setup)
+    let m = marslab::LabMission::prepare(config, sim, seed, seed).unwrap();
+    (m.lab, m.setup)
 }
 
 /// Runs one mission; returns its log and the lab's collision count.
@@ -118,13 +88,35 @@ fn fifty_seeded_missions_with_faults_never_collide_or_overspend() {
         let policy = [PolicyKind::Random, PolicyKind::Greedy, PolicyKind::Mcts][seed as usize % 3];
         let (log, collisions) = mission(&sim, &config, policy, 100 + seed);
         check(&log, collisions, config.budget);
-        if log.end != MissionEnd::BudgetSpent {
-            ended_early += 1;
+        match &log.end {
+            MissionEnd::BudgetSpent => {}
+            // Recoverable faults end a mission only by piling up: `max_failed_actions` actions
+            // in a row without an observation (each with its note), or a stall longer than the
+            // drive's retries.
+            MissionEnd::HalFailure(HardwareFailure::NoUsableObservation(n)) => {
+                let n = *n as usize;
+                assert_eq!(n, config.max_failed_actions as usize);
+                assert!(log.steps.len() >= n);
+                assert!(
+                    log.steps[log.steps.len() - n..]
+                        .iter()
+                        .all(|s| s.note.is_some()),
+                    "seed {}: {:?}",
+                    100 + seed,
+                    log.steps
+                );
+                ended_early += 1;
+            }
+            MissionEnd::HalFailure(HardwareFailure::Drive { error, .. }) => {
+                assert!(error.to_string().contains("stalled"), "{error}");
+                ended_early += 1;
+            }
+            other => panic!("seed {}: ended with {other:?}", 100 + seed),
         }
     }
-    // Recoverable faults (lost frames, a failed lamp, localisation jumps, short stalls) do not
-    // end missions.
-    assert!(ended_early <= 2, "{ended_early} of 50 missions ended early");
+    // At 15% lost lamps and frames, three failures in a row or a long stall end about one
+    // mission in twenty-five; far more would mean faults that should be recovered end missions.
+    assert!(ended_early <= 5, "{ended_early} of 50 missions ended early");
 }
 
 #[test]

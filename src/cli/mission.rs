@@ -7,16 +7,13 @@ use std::time::Instant;
 
 use anyhow::{anyhow, Context as _};
 use autonomy::mission::{
-    run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, MissionSite,
-    StepRecord,
+    run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, StepRecord,
 };
-use autonomy::occupancy::KeepOut;
 use clap::Args;
 use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
-use knowledge::mars_network;
-use planning::{derive_seed, PlanRng};
-use rand::SeedableRng;
+use marslab::LabMission;
+use planning::derive_seed;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use simrover::{LocationType, MarsLab, SimConfig};
@@ -167,76 +164,14 @@ fn belief_layers(belief: &MarsBelief, cells: usize) -> Vec<Vec<i8>> {
         .collect()
 }
 
-/// The lab, the mission and the rover at its start, before the first action.
-pub(super) struct Prepared {
-    /// The simulated lab (also the a-priori map of a rover driven over ROS 2).
-    pub lab: MarsLab,
-    /// The mission's setup.
-    pub setup: MissionSetup,
-    /// The start pose (the lab's rover is placed there).
-    pub start: Pose2,
-    /// The true location type of every map cell.
-    pub truth: Vec<Option<usize>>,
-}
-
 /// Builds the lab and the mission and puts the lab's rover at a random safe start, drawn from
 /// `trial_seed` (the same start for every policy, and for `sim-bridge` and `rover`).
 pub(super) fn prepare(
     file: &MissionFile,
     lab_seed: u64,
     trial_seed: u64,
-) -> anyhow::Result<Prepared> {
-    let mut lab = MarsLab::new(file.sim.clone(), lab_seed)
-        .with_context(|| format!("building the Mars Lab with seed {lab_seed}"))?;
-    let net = mars_network()?;
-    let setup = MissionSetup::for_rover(file.mission.clone(), &net, lab_site(&lab), &lab, None)?;
-    // A random safe lattice pose, so the trial starts where the planner's model holds.
-    let mut rng = PlanRng::seed_from_u64(derive_seed(trial_seed, &[21]));
-    let clearance = setup.safety.clearance_m;
-    let start = (0..1000)
-        .find_map(|_| {
-            let pose = lab.sample_free_pose(&mut rng, clearance)?;
-            let lattice = setup.nearest_safe_pose(pose)?;
-            let world = setup.world_pose(lattice);
-            lab.check_pose(world).ok().map(|_| world)
-        })
-        .ok_or_else(|| anyhow!("no safe start pose in the lab"))?;
-    lab.teleport(start)?;
-    let g = setup.setting.config.grid_cells;
-    let cell = setup.config.cell_size_m;
-    let truth: Vec<Option<usize>> = (0..setup.setting.config.cells())
-        .map(|i| {
-            let (cx, cy) = ((i % g) as f64 + 0.5, (i / g) as f64 + 0.5);
-            lab.location_at(cx * cell, cy * cell)
-                .map(LocationType::index)
-        })
-        .collect();
-    Ok(Prepared {
-        lab,
-        setup,
-        start,
-        truth,
-    })
-}
-
-/// What a mission in the lab knows before it starts: the lab's occupancy map, its valuable
-/// rocks as keep-out discs, its arena and the rover's size.
-pub(super) fn lab_site(lab: &MarsLab) -> MissionSite {
-    MissionSite {
-        occupancy: lab.occupancy().clone(),
-        keep_out: lab
-            .rocks()
-            .iter()
-            .filter(|r| r.valuable)
-            .map(|r| KeepOut {
-                x_m: r.centre_m.0,
-                y_m: r.centre_m.1,
-                radius_m: r.radius_m,
-            })
-            .collect(),
-        arena_m: lab.arena_m(),
-        rover_radius_m: lab.rover_radius_m(),
-    }
+) -> Result<LabMission, marslab::LabError> {
+    LabMission::prepare(&file.mission, &file.sim, lab_seed, trial_seed)
 }
 
 /// The mean belief in the true type over the cells whose type is known.
@@ -314,7 +249,7 @@ fn fly(
     trial_seed: u64,
     record: Option<&Path>,
 ) -> Result<Outcome, Failure> {
-    let Prepared {
+    let LabMission {
         lab,
         setup,
         start,
@@ -357,11 +292,6 @@ fn fly(
         log,
         recording,
     })
-}
-
-/// The seed of trial `trial` of `experiment marslab` on the lab of `seed`.
-fn marslab_trial_seed(seed: u64, trial: usize) -> u64 {
-    derive_seed(seed, &[30, trial as u64])
 }
 
 pub(super) fn end_text(end: &MissionEnd) -> String {
@@ -450,7 +380,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
     let trial_seed = args
         .trial
-        .map_or(args.seed, |t| marslab_trial_seed(args.seed, t));
+        .map_or(args.seed, |t| marslab::trial_seed(args.seed, t));
     let outcome = fly(&file, policy, args.seed, trial_seed, record.as_deref())?;
     let wall_s = wall.elapsed().as_secs_f64();
     let log = &outcome.log;
@@ -618,7 +548,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let results: Vec<(usize, PolicyKind, Result<Outcome, Failure>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(t, p)| {
-                let r = fly(&file, p, args.seed, marslab_trial_seed(args.seed, t), None);
+                let r = fly(&file, p, args.seed, marslab::trial_seed(args.seed, t), None);
                 bar.inc(1);
                 (t, p, r)
             })

@@ -12,14 +12,15 @@ use hal::ros2::msgs::{Header, MapMetaData, OccupancyGrid, Pose, Time};
 use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
 use hal::{ArmCamera as _, Clock as _, Localization as _, OmniDrive as _, UvLamp as _};
 use knowledge::mars_network;
+use marslab::LabMission;
 use planning::derive_seed;
 use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
 use studies::mars::{MarsPolicy, Sensor};
 
 use super::mission::{
-    end_text, hardware_failure, lab_site, parse_policy, prepare, recognition, run_recorded,
-    step_json, MissionFile, Prepared,
+    end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, step_json,
+    MissionFile,
 };
 use super::values::{domain_id, rate_hz, seconds};
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -149,8 +150,8 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     };
     // The lab's twin gives the site (map, valuable rocks, arena) and the ground truth; the
     // camera geometry comes from the rover (`[ros2.camera]`), never from `[sim.camera]`.
-    let Prepared { lab, truth, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
-    let site = lab_site(&lab);
+    let LabMission { lab, truth, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let site = marslab::lab_site(&lab);
     let arena = site.arena_m;
     drop(lab);
     let mut rover = Ros2Rover::connect(file.ros2.clone()).runtime()?;
@@ -274,7 +275,7 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
         mission: file.mission.clone(),
         sim: file.sim.clone(),
     };
-    let Prepared { mut lab, start, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let LabMission { mut lab, start, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
     let mut device = Ros2Device::serve(file.ros2.clone(), "continuum_sim_bridge").runtime()?;
     tracing::info!(
         "serving the simulated Mars Lab (seed {}) on ROS domain {}, rover at ({:.3} m, {:.3} m) facing {:.3} rad",
