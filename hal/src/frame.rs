@@ -156,7 +156,38 @@ impl Default for CameraModel {
     }
 }
 
+/// The most pixels along either side of a camera model (4096).
+pub const MAX_CAMERA_SIDE: u32 = 4096;
+
 impl CameraModel {
+    /// Checks the geometry: 1 to [`MAX_CAMERA_SIDE`] pixels a side, a positive finite ground
+    /// sampling and a finite footprint centre. The error names the key under `table` (for
+    /// example `ros2.camera.ground_sampling_m`) and says why.
+    pub fn validate(&self, table: &str) -> Result<(), String> {
+        let side = 1..=MAX_CAMERA_SIDE;
+        if !side.contains(&self.width) || !side.contains(&self.height) {
+            return Err(format!(
+                "{table}: {}x{} pixels, each side between 1 and {MAX_CAMERA_SIDE}",
+                self.width, self.height
+            ));
+        }
+        if !(self.ground_sampling_m.is_finite() && self.ground_sampling_m > 0.0) {
+            return Err(format!(
+                "{table}.ground_sampling_m: {} is not a positive number",
+                self.ground_sampling_m
+            ));
+        }
+        for (key, v) in [
+            ("centre_x_m", self.centre_x_m),
+            ("centre_y_m", self.centre_y_m),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("{table}.{key}: {v} is not a finite number"));
+            }
+        }
+        Ok(())
+    }
+
     /// Footprint size on the ground: (along x, along y), metres.
     pub fn footprint_m(&self) -> (f64, f64) {
         (
@@ -206,6 +237,22 @@ pub fn body_to_world(pose: Pose2, x_m: f64, y_m: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_camera_model_is_checked_under_its_table_with_the_key_named() {
+        assert_eq!(CameraModel::default().validate("camera"), Ok(()));
+        let bad = |f: fn(&mut CameraModel)| {
+            let mut c = CameraModel::default();
+            f(&mut c);
+            c.validate("ros2.camera").unwrap_err()
+        };
+        assert!(bad(|c| c.width = 0).starts_with("ros2.camera: 0x480 pixels"));
+        assert!(bad(|c| c.height = MAX_CAMERA_SIDE + 1).contains("between 1 and 4096"));
+        assert!(bad(|c| c.ground_sampling_m = 0.0).starts_with("ros2.camera.ground_sampling_m: 0"));
+        assert!(bad(|c| c.ground_sampling_m = f64::NAN).contains("ground_sampling_m"));
+        assert!(bad(|c| c.centre_x_m = f64::INFINITY).starts_with("ros2.camera.centre_x_m: inf"));
+        assert!(bad(|c| c.centre_y_m = f64::NAN).starts_with("ros2.camera.centre_y_m: NaN"));
+    }
 
     fn camera() -> CameraModel {
         CameraModel {

@@ -817,15 +817,9 @@ impl SimConfig {
             c.fail(format!("physics.dt_s = {dt}: between 0.0001 and 0.1"));
         }
         let m = &self.camera;
-        if m.width == 0 || m.height == 0 || m.width > 4096 || m.height > 4096 {
-            c.fail(format!(
-                "camera: {}x{} pixels, each side between 1 and 4096",
-                m.width, m.height
-            ));
+        if let Err(e) = m.model.validate("camera") {
+            c.fail(e);
         }
-        c.positive("camera.ground_sampling_m", m.ground_sampling_m);
-        c.finite("camera.centre_x_m", m.centre_x_m);
-        c.finite("camera.centre_y_m", m.centre_y_m);
         c.non_negative("camera.noise_std", m.noise_std);
         let l = &self.lighting;
         c.finite("lighting.azimuth_deg", l.azimuth_deg);

@@ -264,12 +264,7 @@ impl Ros2Config {
                 ));
             }
         }
-        if !(self.camera.ground_sampling_m.is_finite() && self.camera.ground_sampling_m > 0.0) {
-            return Err(format!(
-                "ros2.camera.ground_sampling_m: {} is not a positive number",
-                self.camera.ground_sampling_m
-            ));
-        }
+        self.camera.validate("ros2.camera")?;
         for (key, v) in [
             ("ros2.lamp_settle_s", self.lamp_settle_s),
             ("ros2.pose_stamp_tolerance_s", self.pose_stamp_tolerance_s),
