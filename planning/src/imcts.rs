@@ -24,7 +24,7 @@
 //! The search is deterministic for a fixed seed and iteration count (only the calibration
 //! samples draw random numbers); a time limit makes it anytime.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -292,12 +292,7 @@ fn ranked<D: GainModel>(
 
 impl<D: GainModel> Planner<D> for ImctsPlanner {
     fn plan(&mut self, domain: &D) -> Option<D::Action> {
-        let started = Instant::now();
-        let deadline = self
-            .config
-            .time_limit_s
-            .filter(|s| s.is_finite() && *s >= 0.0)
-            .map(|s| started + Duration::from_secs_f64(s));
+        let deadline = super::deadline(self.config.time_limit_s);
         let mut sketch = domain.new_sketch();
         domain.reset_sketch(&mut sketch);
         let mut scratch = Vec::new();

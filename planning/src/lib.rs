@@ -88,6 +88,15 @@ pub fn check_search_limits(
     Ok(())
 }
 
+/// When a search started now must stop under a per-decision limit of `time_limit_s` seconds
+/// (none for no limit, or a limit that is not a finite non-negative number).
+fn deadline(time_limit_s: Option<f64>) -> Option<std::time::Instant> {
+    let started = std::time::Instant::now();
+    time_limit_s
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .map(|s| started + std::time::Duration::from_secs_f64(s))
+}
+
 /// Checks the planner settings a study shares: Greedy's samples, the paper's MCTS and informed
 /// MCTS. On error, the key and why.
 pub fn check_planners(

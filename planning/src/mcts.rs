@@ -8,7 +8,7 @@
 //! sampled afresh every iteration, so the tree is open-loop: it plans action sequences, not
 //! observation-conditioned policies. The answer is the root child with the best average reward.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -84,12 +84,7 @@ impl MctsPlanner {
 
 impl<D: InfoDomain> Planner<D> for MctsPlanner {
     fn plan(&mut self, domain: &D) -> Option<D::Action> {
-        let started = Instant::now();
-        let deadline = self
-            .config
-            .time_limit_s
-            .filter(|s| s.is_finite() && *s >= 0.0)
-            .map(|s| started + Duration::from_secs_f64(s));
+        let deadline = super::deadline(self.config.time_limit_s);
         let mut sim = domain.new_sim();
         domain.reset(&mut sim);
         let mut untried = Vec::new();
