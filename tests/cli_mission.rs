@@ -31,8 +31,14 @@ fn the_default_mission_writes_a_summary_and_a_report() {
     assert!(reach > 0.0 && reach < 1.0, "{doc}");
     let png = std::fs::read(out.join("report.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // The belief over time: the truth and three moments, twice the report's panels.
+    let report = image::open(out.join("report.png")).unwrap();
+    let timeline = image::open(out.join("timeline.png")).unwrap();
+    assert!(timeline.height() > report.height() * 3 / 2);
     assert!(
-        stdout.contains("collisions") && stdout.contains("report.png"),
+        stdout.contains("collisions")
+            && stdout.contains("report.png")
+            && stdout.contains("timeline.png"),
         "{stdout}"
     );
 }

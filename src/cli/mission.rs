@@ -22,7 +22,9 @@ use studies::stats::{paired_comparison, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
-use crate::report::{box_plot_png, mission_map_png, BoxGroup, MissionPicture};
+use crate::report::{
+    box_plot_png, mission_map_png, timeline_png, BeliefSnapshot, BoxGroup, MissionPicture,
+};
 
 /// A mission file: the mission's settings and the simulated lab's.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -126,6 +128,8 @@ struct Outcome {
     start: Pose2,
     /// What the recording holds, or why it failed (when recording).
     recording: RecordingOutcome,
+    /// The belief after every action that observed or failed to.
+    history: Vec<BeliefSnapshot>,
 }
 
 /// One action of a mission as JSON, as summaries list it.
@@ -185,8 +189,12 @@ const UNIFORM_RECOGNITION: f64 = 1.0 / LOCATION_TYPES as f64;
 /// What a recording holds, or why it failed.
 pub(super) type RecordingOutcome = Option<Result<RecordingStats, String>>;
 
+/// What a mission run hands out after every action: the rover, the belief and its layers (one
+/// occupancy-grid layer per location type, in percent).
+pub(super) type Publish<'a, R> = dyn FnMut(&mut R, &MarsBelief, &[Vec<i8>]) + 'a;
+
 /// Runs the mission on `rover`, recording it to `record` if given; `publish` receives the
-/// belief layers after every action (a ROS 2 rover publishes them).
+/// belief and its layers after every action (a ROS 2 rover publishes them).
 pub(super) fn run_recorded<R: hal::Rover>(
     mut rover: R,
     setup: &MissionSetup,
@@ -194,7 +202,7 @@ pub(super) fn run_recorded<R: hal::Rover>(
     truth: &[Option<usize>],
     record: Option<&Path>,
     arena_m: (f64, f64),
-    publish: &mut dyn FnMut(&mut R, &[Vec<i8>]),
+    publish: &mut Publish<'_, R>,
 ) -> anyhow::Result<(R, MissionLog, RecordingOutcome)> {
     let g = setup.setting.config.grid_cells;
     let rows = setup.setting.config.rows();
@@ -202,7 +210,7 @@ pub(super) fn run_recorded<R: hal::Rover>(
     let cells = setup.setting.config.cells();
     let Some(path) = record else {
         let log = run_mission_observed(&mut rover, setup, planner, &mut |rover, _, belief| {
-            publish(rover, &belief_layers(belief, cells));
+            publish(rover, belief, &belief_layers(belief, cells));
         });
         return Ok((rover, log, None));
     };
@@ -229,7 +237,7 @@ pub(super) fn run_recorded<R: hal::Rover>(
                 let name = format!("location_type_{k}");
                 let _ = rover.log_belief(now, &name, w, h, cell, layer);
             }
-            publish(rover.inner_mut(), &layers);
+            publish(rover.inner_mut(), belief, &layers);
             // On disk before the next decision: a crash while planning loses nothing.
             let _ = rover.flush();
             index += 1;
@@ -261,6 +269,8 @@ fn fly(
         .map(|p| setup.setting.reachable_cells(p))
         .unwrap_or_else(|| vec![false; truth.len()]);
     let arena = lab.arena_m();
+    let cells = setup.setting.config.cells();
+    let mut history = Vec::new();
     let (lab, log, recording) = run_recorded(
         lab,
         &setup,
@@ -268,9 +278,20 @@ fn fly(
         &truth,
         record,
         arena,
-        &mut |_, _| {},
+        &mut |_, belief, _| {
+            history.push(BeliefSnapshot {
+                actions: history.len() + 1,
+                belief: (0..cells).map(|i| *belief.probabilities(i)).collect(),
+                // The prior's entropy is subtracted once the mission is over.
+                info_gain: -belief.total_entropy(),
+                recognition: belief.recognition_of(truth.iter().copied()),
+            });
+        },
     )
     .runtime()?;
+    for snapshot in &mut history {
+        snapshot.info_gain += log.initial_entropy;
+    }
     let known = truth.iter().filter(|t| t.is_some()).count().max(1);
     let reachable_known = truth
         .iter()
@@ -291,6 +312,7 @@ fn fly(
         start,
         log,
         recording,
+        history,
     })
 }
 
@@ -439,11 +461,9 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         cameras,
         uvs
     );
-    mission_map_png(
-        &args.out.join("report.png"),
-        &picture(&file, &outcome, title, args.seed).runtime()?,
-    )
-    .runtime()?;
+    let picture = picture(&file, &outcome, title, args.seed).runtime()?;
+    mission_map_png(&args.out.join("report.png"), &picture).runtime()?;
+    timeline_png(&args.out.join("timeline.png"), &picture, &outcome.history).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -494,7 +514,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     };
     writeln!(
         out,
-        "results in {} (summary.json, report.png{recorded})",
+        "results in {} (summary.json, report.png, timeline.png{recorded})",
         args.out.display()
     )
     .runtime()?;

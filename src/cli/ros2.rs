@@ -16,7 +16,7 @@ use marslab::LabMission;
 use planning::derive_seed;
 use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
-use studies::mars::{MarsPolicy, Sensor};
+use studies::mars::{MarsBelief, MarsPolicy, Sensor};
 
 use super::mission::{
     end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, step_json,
@@ -171,7 +171,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         setup.setting.config.rows() as u32,
         setup.config.cell_size_m,
     );
-    let mut publish = |rover: &mut Ros2Rover, layers: &[Vec<i8>]| {
+    let mut publish = |rover: &mut Ros2Rover, _: &MarsBelief, layers: &[Vec<i8>]| {
         let stamp = Time::from_seconds(rover.now_s());
         for (k, layer) in layers.iter().enumerate() {
             let grid = OccupancyGrid {

@@ -1,7 +1,8 @@
 //! The picture of a closed-loop mission, like the paper's example-path figure: the lab's true
 //! location types and the final belief (most likely type, paler where less confident), obstacles
 //! in red, the path, and every sensor footprint coloured by sensor (blue camera, yellow UV, green
-//! where both were used from the same pose).
+//! where both were used from the same pose). [`timeline_png`] draws the belief at three moments
+//! of the mission the same way.
 
 use std::path::Path;
 
@@ -52,13 +53,108 @@ fn blend(c: RGBColor, confidence: f64) -> RGBColor {
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
-/// Writes the mission picture to a PNG file.
+/// What one panel of a mission picture shows.
+#[derive(Debug, Clone, Copy)]
+enum Cells<'a> {
+    /// The true location types.
+    Truth,
+    /// A belief: the most likely type, paler where less confident.
+    Belief(&'a [[f64; 3]]),
+}
+
+/// One panel: its caption, its cells, and how many of the mission's actions it draws (path,
+/// footprints) and whether it marks the registered rocks.
+#[derive(Debug, Clone)]
+struct Panel<'a> {
+    caption: String,
+    cells: Cells<'a>,
+    actions: usize,
+    rocks: bool,
+}
+
+/// A belief part-way through a mission, for [`timeline_png`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeliefSnapshot {
+    /// Actions taken when it was kept.
+    pub actions: usize,
+    /// The belief over the location types per cell.
+    pub belief: Vec<[f64; 3]>,
+    /// Information gained so far, nats.
+    pub info_gain: f64,
+    /// Recognition score so far.
+    pub recognition: f64,
+}
+
+/// Writes the mission picture to a PNG file: the true types and the final belief.
 pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<()> {
+    let actions = picture.footprints.len();
+    draw(
+        path,
+        picture,
+        &[
+            Panel {
+                caption: "ground truth: location types".into(),
+                cells: Cells::Truth,
+                actions,
+                rocks: true,
+            },
+            Panel {
+                caption: "final belief: most likely type, paler = less confident".into(),
+                cells: Cells::Belief(&picture.belief),
+                actions,
+                rocks: true,
+            },
+        ],
+    )
+}
+
+/// Writes the belief over time to a PNG file: the true types, then the belief after the first
+/// action, after the middle one and at the end, each with the path and footprints up to it.
+/// `snapshots` holds the belief after every action, in order.
+pub fn timeline_png(
+    path: &Path,
+    picture: &MissionPicture,
+    snapshots: &[BeliefSnapshot],
+) -> anyhow::Result<()> {
+    let mut panels = vec![Panel {
+        caption: "ground truth: location types".into(),
+        cells: Cells::Truth,
+        actions: picture.footprints.len(),
+        rocks: false,
+    }];
+    let n = snapshots.len();
+    let mut picks: Vec<usize> = [0, n.saturating_sub(1) / 2, n.saturating_sub(1)]
+        .into_iter()
+        .filter(|_| n > 0)
+        .collect();
+    picks.dedup();
+    for &k in &picks {
+        let s = &snapshots[k];
+        let when = if k + 1 == n {
+            format!("at the end, after {} actions", s.actions)
+        } else {
+            format!("after {} of {} actions", s.actions, n)
+        };
+        panels.push(Panel {
+            caption: format!(
+                "belief {when}: {:.1} nats, recognition {:.3}",
+                s.info_gain, s.recognition
+            ),
+            cells: Cells::Belief(&s.belief),
+            actions: s.actions.min(picture.footprints.len()),
+            rocks: k + 1 == n,
+        });
+    }
+    draw(path, picture, &panels)
+}
+
+fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::Result<()> {
     ensure_font()?;
     let panel_w = (picture.arena_m.0 * PX_PER_M).round() as i32;
     let panel_h = (picture.arena_m.1 * PX_PER_M).round() as i32;
+    let count = panels.len() as i32;
     let width = (panel_w + 2 * MARGIN) as u32;
-    let height = (2 * panel_h + 3 * MARGIN + LEGEND_H + 30) as u32;
+    let height = (count * panel_h + (count + 1) * MARGIN + LEGEND_H + 30) as u32;
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE)
         .with_context(|| format!("drawing {}", path.display()))?;
@@ -66,42 +162,39 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
     root.draw_text(&picture.title, &title.color(&BLACK), (MARGIN, 8))
         .with_context(|| format!("drawing {}", path.display()))?;
     let label = (FONT, 15).into_font();
-    let panels = [
-        (MARGIN + 30, "ground truth: location types"),
-        (
-            2 * MARGIN + 30 + panel_h,
-            "final belief: most likely type, paler = less confident",
-        ),
-    ];
-    for (panel, (top, caption)) in panels.iter().enumerate() {
+    for (index, panel) in panels.iter().enumerate() {
+        let top = (index as i32 + 1) * MARGIN + 30 + index as i32 * panel_h;
         let to_px = |x: f64, y: f64| {
             (
                 MARGIN + (x * PX_PER_M).round() as i32,
                 top + panel_h - (y * PX_PER_M).round() as i32,
             )
         };
-        root.draw_text(caption, &label.color(&BLACK), (MARGIN, top - 20))
+        root.draw_text(&panel.caption, &label.color(&BLACK), (MARGIN, top - 20))
             .with_context(|| format!("drawing {}", path.display()))?;
         let rows = picture.belief.len() / picture.grid_width.max(1);
         for row in 0..rows {
             for col in 0..picture.grid_width {
                 let i = row * picture.grid_width + col;
-                let colour = if panel == 0 {
-                    match picture.truth.get(i).copied().flatten() {
+                let colour = match panel.cells {
+                    Cells::Truth => match picture.truth.get(i).copied().flatten() {
                         Some(t) => TYPE_COLOURS[t % 3],
                         None => RGBColor(235, 235, 235),
+                    },
+                    Cells::Belief(belief) => {
+                        let p = belief.get(i).copied().unwrap_or([1.0 / 3.0; 3]);
+                        let (best, pb) = p.iter().enumerate().fold((0, 0.0), |acc, (k, &v)| {
+                            if v > acc.1 {
+                                (k, v)
+                            } else {
+                                acc
+                            }
+                        });
+                        blend(
+                            TYPE_COLOURS[best],
+                            (pb - 1.0 / 3.0) / (2.0 / 3.0) * 0.85 + 0.15,
+                        )
                     }
-                } else {
-                    let p = picture.belief[i];
-                    let (best, pb) =
-                        p.iter().enumerate().fold(
-                            (0, 0.0),
-                            |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc },
-                        );
-                    blend(
-                        TYPE_COLOURS[best],
-                        (pb - 1.0 / 3.0) / (2.0 / 3.0) * 0.85 + 0.15,
-                    )
                 };
                 let (x0, y0) = (col as f64 * picture.cell_m, row as f64 * picture.cell_m);
                 let x1 = (x0 + picture.cell_m).min(picture.arena_m.0);
@@ -121,8 +214,9 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
             .with_context(|| format!("drawing {}", path.display()))?;
         }
         // Footprints: green where a camera and a UV footprint coincide.
-        for (k, (corners, uv)) in picture.footprints.iter().enumerate() {
-            let both = picture.footprints.iter().enumerate().any(|(j, (c, u))| {
+        let footprints = &picture.footprints[..panel.actions.min(picture.footprints.len())];
+        for (k, (corners, uv)) in footprints.iter().enumerate() {
+            let both = footprints.iter().enumerate().any(|(j, (c, u))| {
                 j != k && u != uv && (c[0].0 - corners[0].0).hypot(c[0].1 - corners[0].1) < 1e-3
             });
             let colour = if both {
@@ -137,11 +231,14 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
             root.draw(&PathElement::new(pts, colour.stroke_width(2)))
                 .with_context(|| format!("drawing {}", path.display()))?;
         }
-        for &(x, y) in &picture.rocks {
-            root.draw(&Circle::new(to_px(x, y), 3, RGBColor(230, 0, 200).filled()))
-                .with_context(|| format!("drawing {}", path.display()))?;
+        if panel.rocks {
+            for &(x, y) in &picture.rocks {
+                root.draw(&Circle::new(to_px(x, y), 3, RGBColor(230, 0, 200).filled()))
+                    .with_context(|| format!("drawing {}", path.display()))?;
+            }
         }
-        let pts: Vec<(i32, i32)> = picture.path.iter().map(|&(x, y)| to_px(x, y)).collect();
+        let poses = &picture.path[..(panel.actions + 1).min(picture.path.len())];
+        let pts: Vec<(i32, i32)> = poses.iter().map(|&(x, y)| to_px(x, y)).collect();
         root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
             .with_context(|| format!("drawing {}", path.display()))?;
         if let Some(&first) = pts.first() {
@@ -160,7 +257,7 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
         .with_context(|| format!("drawing {}", path.display()))?;
     }
     // Legend.
-    let y = 2 * panel_h + 3 * MARGIN + 30;
+    let y = count * panel_h + (count + 1) * MARGIN + 30;
     let mut x = MARGIN;
     let items: Vec<(RGBColor, String)> = TYPE_COLOURS
         .iter()
@@ -185,4 +282,92 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 4 m x 2 m lab of 1 m cells, the left half riverbed and the right half desert, crossed
+    /// by a mission of `actions` camera actions.
+    fn picture(actions: usize) -> MissionPicture {
+        let path: Vec<(f64, f64)> = (0..=actions).map(|i| (0.5 + i as f64 * 0.5, 1.0)).collect();
+        let footprints = path[1..]
+            .iter()
+            .map(|&(x, y)| {
+                (
+                    [(x, y), (x + 0.2, y), (x + 0.2, y + 0.2), (x, y + 0.2)],
+                    false,
+                )
+            })
+            .collect();
+        MissionPicture {
+            arena_m: (4.0, 2.0),
+            cell_m: 1.0,
+            grid_width: 4,
+            truth: (0..8)
+                .map(|i| Some(if i % 4 < 2 { 2 } else { 0 }))
+                .collect(),
+            belief: vec![[0.8, 0.1, 0.1]; 8],
+            type_names: ["desert".into(), "volcanic".into(), "riverbed".into()],
+            obstacles: vec![(3.0, 0.0, 0.5)],
+            path,
+            footprints,
+            rocks: vec![(1.0, 1.0)],
+            title: "test".into(),
+        }
+    }
+
+    fn snapshot(actions: usize, confidence: f64) -> BeliefSnapshot {
+        let rest = (1.0 - confidence) / 2.0;
+        BeliefSnapshot {
+            actions,
+            belief: vec![[confidence, rest, rest]; 8],
+            info_gain: actions as f64,
+            recognition: 0.4,
+        }
+    }
+
+    #[test]
+    fn the_timeline_shows_the_truth_and_three_moments_of_the_belief() {
+        let dir = std::env::temp_dir().join(format!("continuum-timeline-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (report, timeline) = (dir.join("report.png"), dir.join("timeline.png"));
+        mission_map_png(&report, &picture(5)).unwrap();
+        let snapshots: Vec<BeliefSnapshot> = (1..=5)
+            .map(|k| snapshot(k, 0.35 + 0.1 * k as f64))
+            .collect();
+        timeline_png(&timeline, &picture(5), &snapshots).unwrap();
+        let report = image::open(&report).unwrap().to_rgb8();
+        let timeline = image::open(&timeline).unwrap().to_rgb8();
+        assert_eq!(report.width(), timeline.width());
+        let panel_h = (2.0 * PX_PER_M) as u32;
+        // Two more panels than the report: after the first action, the middle one and the end.
+        assert_eq!(
+            timeline.height() - report.height(),
+            2 * (panel_h + MARGIN as u32)
+        );
+        // The belief grows more confident: the same desert cell is paler in the first belief
+        // panel than in the last.
+        let top = |i: u32| (i + 1) * MARGIN as u32 + 30 + i * panel_h;
+        let (x, dy) = (MARGIN as u32 + (3.5 * PX_PER_M) as u32, panel_h / 4);
+        let first = timeline.get_pixel(x, top(1) + dy).0;
+        let last = timeline.get_pixel(x, top(3) + dy).0;
+        let paleness = |p: [u8; 3]| p.iter().map(|&v| u32::from(v)).sum::<u32>();
+        assert!(paleness(first) > paleness(last), "{first:?} {last:?}");
+    }
+
+    #[test]
+    fn a_mission_that_took_no_action_draws_only_the_truth() {
+        let dir = std::env::temp_dir().join(format!("continuum-timeline0-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("timeline.png");
+        timeline_png(&path, &picture(0), &[]).unwrap();
+        let img = image::open(&path).unwrap();
+        let panel_h = (2.0 * PX_PER_M) as u32;
+        assert_eq!(
+            img.height(),
+            panel_h + 2 * MARGIN as u32 + LEGEND_H as u32 + 30
+        );
+    }
 }

@@ -1,5 +1,5 @@
 //! Figures and tables for the experiment reports: box plots of per-trial scores, as in the
-//! paper's Fig. 6, line plots of the planners' anytime curves, and the mission map.
+//! paper's Fig. 6, line plots of the planners' anytime curves, the mission map and the belief over time.
 
 pub mod boxplot;
 pub mod lines;
@@ -7,4 +7,4 @@ pub mod mission_map;
 
 pub use boxplot::{box_plot_png, BoxGroup};
 pub use lines::{log_x_lines_png, Panel, Series};
-pub use mission_map::{mission_map_png, MissionPicture};
+pub use mission_map::{mission_map_png, timeline_png, BeliefSnapshot, MissionPicture};
