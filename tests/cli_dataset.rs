@@ -113,16 +113,24 @@ fn offline_evaluation_of_a_recorded_mission_rebuilds_its_belief() {
         count("geometry_msgs/msg/PoseStamped") + 1
     );
 
-    // A log cut short (a crash) still reads and evaluates up to the break.
+    // A log cut short (a crash) still reads and evaluates up to the break, and then says that
+    // it was only part of the log: exit code 2, naming the file and where it breaks.
     let bytes = std::fs::read(&mcap).unwrap();
     let cut = dir.join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
     let (code, stdout, stderr) = continuum(&["dataset", "info", s(&cut)]);
-    assert_eq!(code, 0, "{stderr}");
-    assert!(stderr.contains("warning"), "{stderr}");
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains("error") && stderr.contains("cut.mcap"),
+        "{stderr}"
+    );
     assert!(stdout.contains("sensor_msgs/msg/Image"), "{stdout}");
     let (code, _, stderr) = continuum(&["dataset", "eval", s(&cut), "--out", s(&dir.join("cut"))]);
-    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("not the whole log") && stderr.contains("byte"),
+        "{stderr}"
+    );
     let part = json(&dir.join("cut").join("eval.json"));
     let frames = part["frames"].as_u64().unwrap();
     assert!(
@@ -251,7 +259,7 @@ fn a_killed_recording_is_recovered_into_a_whole_file() {
 }
 
 #[test]
-fn damaged_logs_give_errors_or_warnings_and_never_panic() {
+fn damaged_logs_give_errors_and_never_panic() {
     let dir = temp_dir("damaged");
     let whole = dir.join("run.mcap");
     short_recording(&whole);
@@ -269,11 +277,12 @@ fn damaged_logs_give_errors_or_warnings_and_never_panic() {
         vec!["dataset", "eval", s(&huge_path), "--out", s(&out)],
     ] {
         let (code, _, stderr) = continuum(&args);
-        assert_eq!(code, 0, "{args:?}: {stderr}");
+        assert_eq!(code, 2, "{args:?}: {stderr}");
         assert!(
             stderr.contains("warning") && stderr.contains(&format!("byte {at}")),
             "{stderr}"
         );
+        assert!(stderr.contains("not the whole log"), "{stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
     // A chunk written twice: an error naming the file and the bytes, exit code 2.

@@ -153,8 +153,25 @@ fn open(path: &Path) -> Result<LogContents, Failure> {
     Ok(contents)
 }
 
+/// A damaged log's results are written from what could be read, and then the damage is an
+/// error (exit code 2), so a script cannot mistake part of a run for all of it.
+fn partial(path: &Path, damage: Option<String>, messages: usize) -> Result<(), Failure> {
+    match damage {
+        None => Ok(()),
+        Some(damage) => Err(anyhow!(
+            "{damage}: the results above come from the {messages} messages that could be read, \
+             not the whole log; `continuum dataset recover {} OUT.mcap` rewrites them as a whole \
+             file",
+            path.display()
+        ))
+        .input(),
+    }
+}
+
 fn info(args: &InfoArgs) -> Result<(), Failure> {
     let contents = open(&args.file)?;
+    let damage = contents.damage.as_ref().map(ToString::to_string);
+    let messages = contents.messages.len();
     let info = LogInfo::of(&contents);
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -171,7 +188,8 @@ fn info(args: &InfoArgs) -> Result<(), Failure> {
             })).collect::<Vec<_>>(),
         });
         writeln!(out, "{}", serde_json::to_string_pretty(&doc).runtime()?).runtime()?;
-        return Ok(());
+        drop(out);
+        return partial(&args.file, damage, messages);
     }
     writeln!(
         out,
@@ -201,11 +219,14 @@ fn info(args: &InfoArgs) -> Result<(), Failure> {
         )
         .runtime()?;
     }
-    Ok(())
+    drop(out);
+    partial(&args.file, damage, messages)
 }
 
 fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
     let contents = open(&args.file)?;
+    let damage = contents.damage.as_ref().map(ToString::to_string);
+    let messages = contents.messages.len();
     let summary = export(&contents, &args.topics.topics(), &args.out).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(
@@ -219,7 +240,8 @@ fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
     for p in &summary.problems {
         writeln!(out, "skipped: {p}").runtime()?;
     }
-    Ok(())
+    drop(out);
+    partial(&args.file, damage, messages)
 }
 
 fn recover(args: &RecoverArgs) -> Result<(), Failure> {
@@ -314,6 +336,8 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let settings = camera_settings(args).input()?;
     let file = load(args.config.as_deref()).input()?;
     let contents = open(&args.file)?;
+    let damage = contents.damage.as_ref().map(ToString::to_string);
+    let messages = contents.messages.len();
     let topics = args.topics.topics();
     let mut replay = match Replay::from_contents(&contents, &topics, &settings) {
         Err(e @ DatasetError::Camera { .. }) => {
@@ -478,5 +502,6 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         args.out.display()
     )
     .runtime()?;
-    Ok(())
+    drop(out);
+    partial(&args.file, damage, messages)
 }
