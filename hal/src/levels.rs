@@ -173,6 +173,30 @@ pub struct FeatureLevels {
     pub colour: Level,
 }
 
+/// The physical features of a rock before discretisation (the network's `F1`, `F2`, `F3`): the
+/// simulator's ground truth and what perception measures, in the same units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct RockFeatures {
+    /// `4 pi A / P^2` of the outline (1 for a disc, smaller for elongated or jagged rocks).
+    pub circularity: f64,
+    /// Area on the ground, square metres.
+    pub area_m2: f64,
+    /// Brightness: the Rec. 601 luma of the rock's albedo, 0 (black) to 1 (white).
+    pub colour: f64,
+}
+
+impl RockFeatures {
+    /// The discretised features under the given thresholds.
+    pub fn levels(&self, thresholds: &FeatureThresholds) -> FeatureLevels {
+        thresholds.levels(self.circularity, self.area_m2, self.colour)
+    }
+}
+
 impl FeatureLevels {
     /// The levels as `[Z1, Z2, Z3]`.
     pub fn as_array(&self) -> [Level; 3] {

@@ -16,7 +16,9 @@ mod traits;
 pub use error::HalError;
 pub use frame::{body_to_world, CameraModel, Frame, PixelEncoding, MAX_CAMERA_SIDE};
 pub use geometry::{wrap_angle_rad, Pose2, Stamped, Twist2};
-pub use levels::{FeatureLevels, FeatureThresholds, Level, LevelThresholds, ThresholdsError};
+pub use levels::{
+    FeatureLevels, FeatureThresholds, Level, LevelThresholds, RockFeatures, ThresholdsError,
+};
 pub use occupancy::OccupancyGrid;
 pub use traits::{ArmCamera, Clock, Localization, OmniDrive, Rover, UvLamp};
 

@@ -16,26 +16,11 @@ const BRIGHTNESS_BINS_PER_UNIT: f32 = 128.0;
 /// Kulpa's correction of an 8-connected chain length to an unbiased perimeter estimate.
 const KULPA: f64 = 0.948;
 
-/// The raw features of a rock.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RockFeatures {
-    /// `4 pi A / P^2` of the outline (1 for a disc, smaller for elongated or jagged rocks).
-    pub circularity: f64,
-    /// Area on the ground, square metres (pixels times the ground sampling distance squared).
-    pub area_m2: f64,
-    /// Brightness: the Rec. 601 luma of the rock's albedo (0 to 1), estimated as the median
-    /// luma of its pixels relative to the ground around them (after removing the lighting)
-    /// times the ground's albedo ([`crate::RockConfig::ground_albedo`]).
-    pub colour: f64,
-}
-
-impl RockFeatures {
-    /// The discretised features under the given thresholds.
-    pub fn levels(&self, thresholds: &FeatureThresholds) -> FeatureLevels {
-        thresholds.levels(self.circularity, self.area_m2, self.colour)
-    }
-}
+/// The raw features of a rock, as the simulator's ground truth gives them. The brightness is
+/// estimated as the median luma of the rock's pixels relative to the ground around them (after
+/// removing the lighting) times the ground's albedo ([`crate::RockConfig::ground_albedo`]); the
+/// area is the pixels times the ground sampling distance squared.
+pub use hal::RockFeatures;
 
 /// An axis-aligned box of pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -11,16 +11,9 @@ use crate::kinds::{LocationType, RockKind};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct RockId(pub u32);
 
-/// A rock's physical features (the network's `F1`, `F2`, `F3` before discretisation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RockFeatures {
-    /// Circularity `4 pi A / P^2` of the outline.
-    pub circularity: f64,
-    /// Area of the outline, square metres.
-    pub size_m2: f64,
-    /// Brightness: Rec. 601 luma of the albedo, 0 to 1.
-    pub colour: f64,
-}
+/// A rock's physical features (the network's `F1`, `F2`, `F3` before discretisation), in the
+/// units perception measures.
+pub use hal::RockFeatures;
 
 /// A small rock on the ground: ground truth for evaluation.
 #[derive(Debug, Clone, PartialEq)]

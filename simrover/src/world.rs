@@ -547,10 +547,10 @@ fn place_rocks(
         };
         let features = RockFeatures {
             circularity: level_value(&mut rng, &k.circularity_ranges, levels.circularity, false),
-            size_m2: level_value(&mut rng, &k.size_ranges_m2, levels.size, true),
+            area_m2: level_value(&mut rng, &k.size_ranges_m2, levels.size, true),
             colour: level_value(&mut rng, &k.colour_ranges, levels.colour, false),
         };
-        let local = rocks::outline(&mut rng, features.circularity, features.size_m2);
+        let local = rocks::outline(&mut rng, features.circularity, features.area_m2);
         let radius_m = local.iter().map(|p| p.0.hypot(p.1)).fold(0.0, f64::max);
         // Reject rocks that touch an obstacle or overlap another rock (bounding circles).
         let near = index.query(
@@ -580,7 +580,7 @@ fn place_rocks(
             .map(|p| (p.0 + centre.0, p.1 + centre.1))
             .collect();
         let radial = rocks::radial_profile(&outline_m, centre);
-        let mean_radius = (features.size_m2 / std::f64::consts::PI).sqrt();
+        let mean_radius = (features.area_m2 / std::f64::consts::PI).sqrt();
         let id = rocks.len() as u32;
         index.insert(id, centre.0, centre.1);
         rocks.push(Rock {

@@ -46,7 +46,7 @@ fn rock_masks_match_the_rocks_area_and_position() {
         let cam = lab.model();
         for seen in truth.rocks.iter().filter(|r| r.whole) {
             let rock = lab.rock(seen.id).unwrap();
-            let expected_px = rock.features.size_m2 / (0.0005 * 0.0005);
+            let expected_px = rock.features.area_m2 / (0.0005 * 0.0005);
             let ratio = seen.pixels as f64 / expected_px;
             // Pixel-centre sampling of a polygon of 500 to 8000 pixels.
             assert!((ratio - 1.0).abs() < 0.04, "rock {:?}: {ratio}", seen.id);

@@ -38,7 +38,7 @@ fn rocks_sit_on_the_2cm_grid_with_the_configured_density_and_features() {
         }
         assert_eq!(lab.rock(rock.id), Some(rock));
         let f = &rock.features;
-        assert_eq!(t.levels(f.circularity, f.size_m2, f.colour), rock.levels);
+        assert_eq!(t.levels(f.circularity, f.area_m2, f.colour), rock.levels);
         let luma =
             0.299 * rock.albedo_rgb[0] + 0.587 * rock.albedo_rgb[1] + 0.114 * rock.albedo_rgb[2];
         assert!((luma - rock.features.colour).abs() < 1e-9);

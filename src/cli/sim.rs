@@ -269,7 +269,7 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
                 serde_json::json!({
                     "label": k + 1,
                     "circularity": rock.features.circularity,
-                    "area_m2": rock.features.size_m2,
+                    "area_m2": rock.features.area_m2,
                     "colour": rock.features.colour,
                 })
             })
@@ -323,7 +323,7 @@ fn truth_document(lab: &MarsLab, truth: &simrover::FrameTruth) -> serde_json::Va
                 "pixels": seen.pixels,
                 "whole": seen.whole,
                 "circularity": rock.features.circularity,
-                "size_m2": rock.features.size_m2,
+                "area_m2": rock.features.area_m2,
                 "colour": rock.features.colour,
                 "levels": {
                     "circularity": rock.levels.circularity.name(),
