@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use hal::{Frame, PixelEncoding, Pose2, Stamped};
+use hal::{Frame, Pose2, Stamped};
 
 use crate::error::DatasetError;
 use crate::msgs::{quaternion_to_yaw, ImageMsg, PoseStampedMsg, RosMsg};
@@ -102,37 +102,18 @@ pub fn planar(p: &PoseStampedMsg) -> Stamped<Pose2> {
 }
 
 /// An image message as a tightly packed frame; row padding (`step` beyond the row) is removed.
+/// The layout is checked as the ROS 2 backend checks what it receives ([`hal::RowImage`]), up to
+/// [`hal::MAX_IMAGE_BYTES`].
 pub fn image_to_frame(img: &ImageMsg) -> Result<Frame, String> {
-    let encoding = PixelEncoding::from_ros_name(&img.encoding).ok_or_else(|| {
-        format!(
-            "image encoding `{}` is not supported (rgb8, bgr8, mono8)",
-            img.encoding
-        )
-    })?;
-    let row = img.width as usize * encoding.channels();
-    let step = img.step as usize;
-    let expected = step * img.height as usize;
-    if step < row || img.data.len() != expected {
-        return Err(format!(
-            "image data of {} bytes does not match {}x{} {} with step {} (expected {} bytes, rows of at least {row})",
-            img.data.len(),
-            img.width,
-            img.height,
-            img.encoding,
-            img.step,
-            expected
-        ));
+    hal::RowImage {
+        width: img.width,
+        height: img.height,
+        encoding: &img.encoding,
+        step: img.step,
+        data: &img.data,
     }
-    let data = if step == row {
-        img.data.clone()
-    } else {
-        img.data
-            .chunks(step)
-            .flat_map(|r| r[..row].iter().copied())
-            .collect()
-    };
-    Frame::new(img.header.stamp_s(), img.width, img.height, encoding, data)
-        .map_err(|e| e.to_string())
+    .to_frame(img.header.stamp_s(), hal::MAX_IMAGE_BYTES)
+    .map_err(|d| format!("image: {d}"))
 }
 
 /// Every readable message of a log, in file order, and the damage that ended it early, if any.

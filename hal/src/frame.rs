@@ -43,6 +43,87 @@ impl PixelEncoding {
     }
 }
 
+/// The most bytes an image in rows may hold wherever no smaller limit is configured (recorded
+/// logs): four bytes per pixel of the largest camera the executive takes, 64 MiB.
+pub const MAX_IMAGE_BYTES: usize = MAX_CAMERA_SIDE as usize * MAX_CAMERA_SIDE as usize * 4;
+
+/// An image laid out in rows of `step` bytes (`sensor_msgs/msg/Image`): what the ROS 2 backend
+/// receives and what a recorded log holds, checked and packed into a [`Frame`] one way for both.
+#[derive(Debug, Clone, Copy)]
+pub struct RowImage<'a> {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The ROS encoding name (`rgb8`, `bgr8` or `mono8`).
+    pub encoding: &'a str,
+    /// Bytes from the start of one row to the next (a row and its padding).
+    pub step: u32,
+    /// `step * height` bytes.
+    pub data: &'a [u8],
+}
+
+impl RowImage<'_> {
+    /// Checks the layout against the data without decoding it: a known encoding, a non-empty
+    /// size, `step` at least a row, data of exactly `step * height` bytes and no more than
+    /// `max_bytes`. On success, the encoding; on failure, what is wrong, for a person.
+    pub fn check(&self, max_bytes: usize) -> Result<PixelEncoding, String> {
+        let encoding = PixelEncoding::from_ros_name(self.encoding).ok_or_else(|| {
+            format!(
+                "unknown encoding `{}` (rgb8, bgr8 and mono8 are read)",
+                self.encoding
+            )
+        })?;
+        if self.width == 0 || self.height == 0 {
+            return Err(format!(
+                "empty image of {} x {} pixels",
+                self.width, self.height
+            ));
+        }
+        // In u64: a 32-bit host must not wrap a header that lies about its size.
+        let row = u64::from(self.width) * encoding.channels() as u64;
+        let expected = u64::from(self.step) * u64::from(self.height);
+        let limit = max_bytes as u64;
+        let len = self.data.len() as u64;
+        if len > limit || expected > limit {
+            return Err(format!(
+                "{} bytes is over the limit of {max_bytes}",
+                len.max(expected)
+            ));
+        }
+        if len != expected {
+            return Err(format!(
+                "{len} bytes of data for step {} x height {} = {expected}",
+                self.step, self.height
+            ));
+        }
+        if u64::from(self.step) < row {
+            return Err(format!(
+                "step {} is shorter than a row of {row} bytes",
+                self.step
+            ));
+        }
+        Ok(encoding)
+    }
+
+    /// The image as a frame stamped `stamp_s`, row padding removed, once [`RowImage::check`]
+    /// accepts it.
+    pub fn to_frame(&self, stamp_s: f64, max_bytes: usize) -> Result<Frame, String> {
+        let encoding = self.check(max_bytes)?;
+        let row = self.width as usize * encoding.channels();
+        let data = if self.step as usize == row {
+            self.data.to_vec()
+        } else {
+            self.data
+                .chunks_exact(self.step as usize)
+                .flat_map(|r| &r[..row])
+                .copied()
+                .collect()
+        };
+        Frame::new(stamp_s, self.width, self.height, encoding, data).map_err(|e| e.to_string())
+    }
+}
+
 /// One image from a camera. Rows are stored top to bottom, tightly packed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
@@ -237,6 +318,57 @@ pub fn body_to_world(pose: Pose2, x_m: f64, y_m: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_image_in_rows_is_packed_and_every_lie_of_its_header_refused() {
+        // 2 x 2 rgb8 in rows of 8 bytes: 6 of pixels and 2 of padding.
+        let data: Vec<u8> = (0..16).collect();
+        let rows = |encoding, step, data: &[u8]| {
+            RowImage {
+                width: 2,
+                height: 2,
+                encoding,
+                step,
+                data,
+            }
+            .to_frame(1.0, 64)
+        };
+        let frame = rows("rgb8", 8, &data).unwrap();
+        assert_eq!(frame.data, [0, 1, 2, 3, 4, 5, 8, 9, 10, 11, 12, 13]);
+        assert_eq!(rows("mono8", 2, &data[..4]).unwrap().data, [0, 1, 2, 3]);
+        assert!(rows("yuv422", 8, &data)
+            .unwrap_err()
+            .contains("unknown encoding"));
+        assert!(rows("rgb8", 4, &data[..8])
+            .unwrap_err()
+            .contains("shorter than a row"));
+        assert!(rows("rgb8", 8, &data[..15])
+            .unwrap_err()
+            .contains("15 bytes of data"));
+        assert!(rows("rgb8", 40, &[0; 80])
+            .unwrap_err()
+            .contains("over the limit of 64"));
+        let empty = RowImage {
+            width: 0,
+            height: 2,
+            encoding: "rgb8",
+            step: 0,
+            data: &[],
+        };
+        assert!(empty.check(64).unwrap_err().contains("empty image"));
+        // A header whose step times height wraps 32 bits is refused, not wrapped.
+        let huge = RowImage {
+            width: 1,
+            height: u32::MAX,
+            encoding: "mono8",
+            step: u32::MAX,
+            data: &[0; 4],
+        };
+        assert!(huge
+            .check(MAX_IMAGE_BYTES)
+            .unwrap_err()
+            .contains("over the limit"));
+    }
 
     #[test]
     fn a_camera_model_is_checked_under_its_table_with_the_key_named() {

@@ -14,7 +14,9 @@ mod occupancy;
 mod traits;
 
 pub use error::HalError;
-pub use frame::{body_to_world, CameraModel, Frame, PixelEncoding, MAX_CAMERA_SIDE};
+pub use frame::{
+    body_to_world, CameraModel, Frame, PixelEncoding, RowImage, MAX_CAMERA_SIDE, MAX_IMAGE_BYTES,
+};
 pub use geometry::{wrap_angle_rad, Pose2, Stamped, Twist2};
 pub use levels::{
     FeatureLevels, FeatureThresholds, Level, LevelThresholds, RockFeatures, ThresholdsError,

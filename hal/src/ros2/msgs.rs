@@ -7,7 +7,7 @@ use serde::ser::SerializeTuple as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::error::HalError;
-use crate::frame::{Frame, PixelEncoding};
+use crate::frame::{Frame, PixelEncoding, RowImage};
 use crate::geometry::{Pose2, Twist2};
 use crate::ros_msg::{quaternion_to_yaw, stamp_from_seconds, stamp_seconds, yaw_to_quaternion};
 
@@ -259,67 +259,31 @@ fn invalid(what: &str, detail: String) -> HalError {
     }
 }
 
-/// Checks a received image's header against its data without decoding it: a known encoding
-/// (`rgb8`, `bgr8` or `mono8`), a non-empty size, data of exactly `step * height` bytes and no
-/// more than `max_bytes`, and `step` at least a row. On success, the encoding.
+/// The layout of a received image.
+fn rows(img: &Image) -> RowImage<'_> {
+    RowImage {
+        width: img.width,
+        height: img.height,
+        encoding: &img.encoding,
+        step: img.step,
+        data: &img.data,
+    }
+}
+
+/// Checks a received image's header against its data without decoding it
+/// ([`RowImage::check`]). On success, the encoding.
 pub fn check_image(img: &Image, max_bytes: usize) -> Result<PixelEncoding, HalError> {
-    let what = "arm camera image";
-    let encoding = PixelEncoding::from_ros_name(&img.encoding)
-        .ok_or_else(|| invalid(what, format!("unknown encoding `{}`", img.encoding)))?;
-    if img.width == 0 || img.height == 0 {
-        return Err(invalid(
-            what,
-            format!("empty image of {} x {} pixels", img.width, img.height),
-        ));
-    }
-    // In u64: a 32-bit host must not wrap a header that lies about its size.
-    let row = u64::from(img.width) * encoding.channels() as u64;
-    let expected = u64::from(img.step) * u64::from(img.height);
-    let limit = max_bytes as u64;
-    if img.data.len() as u64 > limit || expected > limit {
-        return Err(invalid(
-            what,
-            format!(
-                "{} bytes is over the limit of {max_bytes}",
-                (img.data.len() as u64).max(expected)
-            ),
-        ));
-    }
-    if img.data.len() as u64 != expected {
-        return Err(invalid(
-            what,
-            format!(
-                "{} bytes of data for step {} x height {} = {expected}",
-                img.data.len(),
-                img.step,
-                img.height
-            ),
-        ));
-    }
-    if u64::from(img.step) < row {
-        return Err(invalid(
-            what,
-            format!("step {} is shorter than a row of {row} bytes", img.step),
-        ));
-    }
-    Ok(encoding)
+    rows(img)
+        .check(max_bytes)
+        .map_err(|d| invalid("arm camera image", d))
 }
 
 /// A received image as a frame stamped `stamp_s`, once [`check_image`] accepts it (row padding
 /// is removed).
 pub fn image_to_frame(img: &Image, stamp_s: f64, max_bytes: usize) -> Result<Frame, HalError> {
-    let encoding = check_image(img, max_bytes)?;
-    let row = img.width as usize * encoding.channels();
-    let data = if img.step as usize == row {
-        img.data.clone()
-    } else {
-        img.data
-            .chunks_exact(img.step as usize)
-            .flat_map(|r| &r[..row])
-            .copied()
-            .collect()
-    };
-    Frame::new(stamp_s, img.width, img.height, encoding, data)
+    rows(img)
+        .to_frame(stamp_s, max_bytes)
+        .map_err(|d| invalid("arm camera image", d))
 }
 
 /// A frame as an image message.
