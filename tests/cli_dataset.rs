@@ -131,6 +131,16 @@ fn offline_evaluation_of_a_recorded_mission_rebuilds_its_belief() {
         stderr.contains("not the whole log") && stderr.contains("byte"),
         "{stderr}"
     );
+    // A file that lost only what comes after its data section (the summary and footer) lost
+    // no message: a warning, exit code 0.
+    let tail = dir.join("no-footer.mcap");
+    std::fs::write(&tail, &bytes[..bytes.len() - 37]).unwrap();
+    let (code, _, stderr) = continuum(&["dataset", "info", s(&tail)]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains("no footer"),
+        "{stderr}"
+    );
     let part = json(&dir.join("cut").join("eval.json"));
     let frames = part["frames"].as_u64().unwrap();
     assert!(
@@ -272,8 +282,10 @@ fn damaged_logs_give_errors_and_never_panic() {
     let huge_path = dir.join("huge-index.mcap");
     std::fs::write(&huge_path, &huge).unwrap();
     let out = dir.join("eval");
+    let export = dir.join("export");
     for args in [
         vec!["dataset", "info", s(&huge_path)],
+        vec!["dataset", "export", s(&huge_path), "--out", s(&export)],
         vec!["dataset", "eval", s(&huge_path), "--out", s(&out)],
     ] {
         let (code, _, stderr) = continuum(&args);
@@ -283,6 +295,7 @@ fn damaged_logs_give_errors_and_never_panic() {
             "{stderr}"
         );
         assert!(stderr.contains("not the whole log"), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
     // A chunk written twice: an error naming the file and the bytes, exit code 2.

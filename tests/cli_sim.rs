@@ -49,6 +49,9 @@ fn a_snapshot_writes_the_frame_its_mask_the_lab_and_the_truth() {
     );
     for r in rocks {
         assert!(r["pixels"].as_u64().unwrap() > 0);
+        // The features in the units perception measures (`hal::RockFeatures`).
+        assert!(r["area_m2"].as_f64().unwrap() > 0.0, "{r}");
+        assert!(r["circularity"].as_f64().unwrap() <= 1.0, "{r}");
         assert!(["low", "medium", "high"].contains(&r["levels"]["size"].as_str().unwrap()));
     }
     let f = &truth["location_fractions"];

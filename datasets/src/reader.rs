@@ -125,6 +125,9 @@ pub struct LogContents {
     pub messages: Vec<LogMessage>,
     /// Why reading stopped before the end of the file.
     pub damage: Option<DatasetError>,
+    /// Whether the damage may have cost messages: it lies in the data section (where reading
+    /// stopped or skipped ahead), not only in the summary or footer after it.
+    pub messages_missing: bool,
 }
 
 /// Reads a log file (see [`read_log_bytes`]).
@@ -205,12 +208,17 @@ pub fn read_log_bytes(path: &str, bytes: &[u8]) -> Result<LogContents, DatasetEr
             detail: format!("{}{resumed}{others}", first.detail),
         }
     });
+    let messages_missing = scan
+        .damage
+        .iter()
+        .any(|d| !matches!(d.after, After::PastData));
     match damage {
         Some(d) if messages.is_empty() => Err(d),
         damage => Ok(LogContents {
             path: path.to_string(),
             messages,
             damage,
+            messages_missing,
         }),
     }
 }

@@ -120,7 +120,10 @@ impl RowImage<'_> {
                 .copied()
                 .collect()
         };
-        Frame::new(stamp_s, self.width, self.height, encoding, data).map_err(|e| e.to_string())
+        Frame::new(stamp_s, self.width, self.height, encoding, data).map_err(|e| match e {
+            HalError::InvalidData { detail, .. } => detail,
+            other => other.to_string(),
+        })
     }
 }
 

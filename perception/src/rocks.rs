@@ -16,7 +16,7 @@ const BRIGHTNESS_BINS_PER_UNIT: f32 = 128.0;
 /// Kulpa's correction of an 8-connected chain length to an unbiased perimeter estimate.
 const KULPA: f64 = 0.948;
 
-/// The raw features of a rock, as the simulator's ground truth gives them. The brightness is
+/// The raw features of a rock as perception measures them, in the simulator's units. The brightness is
 /// estimated as the median luma of the rock's pixels relative to the ground around them (after
 /// removing the lighting) times the ground's albedo ([`crate::RockConfig::ground_albedo`]); the
 /// area is the pixels times the ground sampling distance squared.

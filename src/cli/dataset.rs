@@ -128,7 +128,8 @@ pub fn run(cmd: DatasetCommand) -> Result<(), Failure> {
     }
 }
 
-/// Reads a log; damage after some messages is a warning, not an error.
+/// Reads a log; damage after some messages is a warning here, and an error once the command's
+/// results are written ([`partial`]) if it may have cost messages.
 fn open(path: &Path) -> Result<LogContents, Failure> {
     let contents = match read_log(path) {
         Ok(contents) => contents,
@@ -153,8 +154,18 @@ fn open(path: &Path) -> Result<LogContents, Failure> {
     Ok(contents)
 }
 
-/// A damaged log's results are written from what could be read, and then the damage is an
-/// error (exit code 2), so a script cannot mistake part of a run for all of it.
+/// What of a log's damage decides the exit code: its text when it may have cost messages.
+fn missing(contents: &LogContents) -> Option<String> {
+    contents
+        .damage
+        .as_ref()
+        .filter(|_| contents.messages_missing)
+        .map(ToString::to_string)
+}
+
+/// A log whose damage may have cost messages gives its results from what could be read, and
+/// then the damage is an error (exit code 2), so a script cannot mistake part of a run for all
+/// of it. Damage past the data section (a lost summary or footer) stays a warning.
 fn partial(path: &Path, damage: Option<String>, messages: usize) -> Result<(), Failure> {
     match damage {
         None => Ok(()),
@@ -170,7 +181,7 @@ fn partial(path: &Path, damage: Option<String>, messages: usize) -> Result<(), F
 
 fn info(args: &InfoArgs) -> Result<(), Failure> {
     let contents = open(&args.file)?;
-    let damage = contents.damage.as_ref().map(ToString::to_string);
+    let damage = missing(&contents);
     let messages = contents.messages.len();
     let info = LogInfo::of(&contents);
     let mut out = std::io::stdout().lock();
@@ -225,7 +236,7 @@ fn info(args: &InfoArgs) -> Result<(), Failure> {
 
 fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
     let contents = open(&args.file)?;
-    let damage = contents.damage.as_ref().map(ToString::to_string);
+    let damage = missing(&contents);
     let messages = contents.messages.len();
     let summary = export(&contents, &args.topics.topics(), &args.out).runtime()?;
     let mut out = std::io::stdout().lock();
@@ -336,7 +347,7 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let settings = camera_settings(args).input()?;
     let file = load(args.config.as_deref()).input()?;
     let contents = open(&args.file)?;
-    let damage = contents.damage.as_ref().map(ToString::to_string);
+    let damage = missing(&contents);
     let messages = contents.messages.len();
     let topics = args.topics.topics();
     let mut replay = match Replay::from_contents(&contents, &topics, &settings) {

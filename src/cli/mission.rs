@@ -289,6 +289,16 @@ fn fly(
         },
     )
     .runtime()?;
+    // An action that ended the mission with a hardware failure got no callback: the belief it
+    // left is the final one.
+    if history.len() < log.steps.len() {
+        history.push(BeliefSnapshot {
+            actions: log.steps.len(),
+            belief: (0..cells).map(|i| *log.belief.probabilities(i)).collect(),
+            info_gain: -log.belief.total_entropy(),
+            recognition: log.belief.recognition_of(truth.iter().copied()),
+        });
+    }
     for snapshot in &mut history {
         snapshot.info_gain += log.initial_entropy;
     }

@@ -130,10 +130,11 @@ pub fn timeline_png(
     picks.dedup();
     for &k in &picks {
         let s = &snapshots[k];
+        let total = picture.footprints.len();
         let when = if k + 1 == n {
             format!("at the end, after {} actions", s.actions)
         } else {
-            format!("after {} of {} actions", s.actions, n)
+            format!("after {} of {total} actions", s.actions)
         };
         panels.push(Panel {
             caption: format!(
@@ -355,6 +356,14 @@ mod tests {
         let last = timeline.get_pixel(x, top(3) + dy).0;
         let paleness = |p: [u8; 3]| p.iter().map(|&v| u32::from(v)).sum::<u32>();
         assert!(paleness(first) > paleness(last), "{first:?} {last:?}");
+        // The panels are the first, middle and last snapshots: confidences 0.45, 0.65, 0.85.
+        for (panel, confidence) in [(1, 0.45), (2, 0.65), (3, 0.85)] {
+            let k = (confidence - 1.0 / 3.0) / (2.0 / 3.0) * 0.85 + 0.15;
+            let expected = blend(TYPE_COLOURS[0], k);
+            let got = timeline.get_pixel(x, top(panel) + dy).0;
+            assert_eq!(got, [expected.0, expected.1, expected.2], "panel {panel}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -369,5 +378,6 @@ mod tests {
             img.height(),
             panel_h + 2 * MARGIN as u32 + LEGEND_H as u32 + 30
         );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
