@@ -145,4 +145,29 @@ fn a_marslab_trial_replays_as_a_mission() {
         (gain - gain1).abs() < 1e-5,
         "mission {gain} against trial 1 {gain1}"
     );
+    // The trial's row says what the rover did, as the replayed mission's summary does.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|f| f[0] == "1")
+        .unwrap();
+    let column = |name: &str| -> u64 {
+        let i = header.iter().position(|h| *h == name).unwrap();
+        row[i].parse().unwrap()
+    };
+    for key in ["camera_actions", "uv_actions", "rocks_registered"] {
+        assert_eq!(column(key), doc[key].as_u64().unwrap(), "{key}: {csv}");
+    }
+    let cells = column("cells_visited");
+    assert!(
+        cells >= 1 && cells <= doc["actions"].as_u64().unwrap() + 1,
+        "{csv}"
+    );
+    let summary = std::fs::read_to_string(study.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("| camera | UV | cells | rocks |"),
+        "{summary}"
+    );
 }

@@ -17,6 +17,7 @@ use planning::derive_seed;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use simrover::{LocationType, MarsLab, SimConfig};
+use studies::experiment::p_text;
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
 use studies::stats::{paired_comparison, summary};
 
@@ -598,6 +599,28 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             collisions: o.collisions,
             spent: o.log.spent,
             end: end_text(&o.log.end),
+            camera_actions: o
+                .log
+                .steps
+                .iter()
+                .filter(|s| s.action.sensor == Sensor::Camera)
+                .count(),
+            uv_actions: o
+                .log
+                .steps
+                .iter()
+                .filter(|s| s.action.sensor == Sensor::Uv)
+                .count(),
+            cells_visited: {
+                let mut cells: Vec<(i32, i32)> = std::iter::once(o.log.start)
+                    .chain(o.log.steps.iter().map(|s| s.to))
+                    .map(|p| (p.x, p.y))
+                    .collect();
+                cells.sort_unstable();
+                cells.dedup();
+                cells.len()
+            },
+            rocks_registered: o.log.rocks_known,
         });
     }
     let csv_path = args.out.join("trials.csv");
@@ -614,6 +637,10 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
         "collisions",
         "spent",
         "end",
+        "camera_actions",
+        "uv_actions",
+        "cells_visited",
+        "rocks_registered",
     ])
     .runtime()?;
     for r in &rows {
@@ -627,6 +654,10 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             r.collisions.to_string(),
             r.spent.to_string(),
             r.end.clone(),
+            r.camera_actions.to_string(),
+            r.uv_actions.to_string(),
+            r.cells_visited.to_string(),
+            r.rocks_registered.to_string(),
         ])
         .runtime()?;
     }
@@ -678,6 +709,29 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             rr.sd
         ));
     }
+    md.push_str(
+        "\nWhat the rover did, mean per mission: actions with each sensor, distinct lattice cells \
+         stood on (the start included) and rocks registered.\n\n\
+         | Policy | camera | UV | cells | rocks |\n|---|---|---|---|---|\n",
+    );
+    for &p in &policies {
+        let mean = |f: fn(&LabTrial) -> usize| {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter(|x| x.policy == p)
+                .map(|x| f(x) as f64)
+                .collect();
+            summary(&v).mean
+        };
+        md.push_str(&format!(
+            "| {} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
+            p.name(),
+            mean(|x| x.camera_actions),
+            mean(|x| x.uv_actions),
+            mean(|x| x.cells_visited),
+            mean(|x| x.rocks_registered),
+        ));
+    }
     if let Some(reference) = studies::mars::reference_policy(&policies) {
         let name = reference.name();
         md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n"));
@@ -686,11 +740,11 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             let r = paired_comparison(&metric(p, recog), &metric(reference, recog));
             if let (Ok(g), Ok(r)) = (g, r) {
                 md.push_str(&format!(
-                    "| {} | {:.3} | {:.2} | {:.3} | {:.2} |\n",
+                    "| {} | {} | {:.2} | {} | {:.2} |\n",
                     p.name(),
-                    g.p_two_sided,
+                    p_text(g.p_two_sided),
                     g.cohens_d,
-                    r.p_two_sided,
+                    p_text(r.p_two_sided),
                     r.cohens_d
                 ));
             }
@@ -745,4 +799,9 @@ struct LabTrial {
     collisions: usize,
     spent: u32,
     end: String,
+    camera_actions: usize,
+    uv_actions: usize,
+    /// Distinct lattice cells the rover stood on, its start included.
+    cells_visited: usize,
+    rocks_registered: usize,
 }
