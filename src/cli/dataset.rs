@@ -154,20 +154,16 @@ fn open(path: &Path) -> Result<LogContents, Failure> {
     Ok(contents)
 }
 
-/// What of a log's damage decides the exit code: its text when it may have cost messages.
-fn missing(contents: &LogContents) -> Option<String> {
-    contents
-        .damage
-        .as_ref()
-        .filter(|_| contents.messages_missing)
-        .map(ToString::to_string)
-}
-
 /// A log whose damage may have cost messages gives its results from what could be read, and
 /// then the damage is an error (exit code 2), so a script cannot mistake part of a run for all
 /// of it. Damage past the data section (a lost summary or footer) stays a warning.
-fn partial(path: &Path, damage: Option<String>, messages: usize) -> Result<(), Failure> {
-    match damage {
+fn partial(path: &Path, contents: &LogContents) -> Result<(), Failure> {
+    let messages = contents.messages.len();
+    match contents
+        .damage
+        .as_ref()
+        .filter(|_| contents.messages_missing)
+    {
         None => Ok(()),
         Some(damage) => Err(anyhow!(
             "{damage}: the results above come from the {messages} messages that could be read, \
@@ -181,8 +177,6 @@ fn partial(path: &Path, damage: Option<String>, messages: usize) -> Result<(), F
 
 fn info(args: &InfoArgs) -> Result<(), Failure> {
     let contents = open(&args.file)?;
-    let damage = missing(&contents);
-    let messages = contents.messages.len();
     let info = LogInfo::of(&contents);
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -200,7 +194,7 @@ fn info(args: &InfoArgs) -> Result<(), Failure> {
         });
         writeln!(out, "{}", serde_json::to_string_pretty(&doc).runtime()?).runtime()?;
         drop(out);
-        return partial(&args.file, damage, messages);
+        return partial(&args.file, &contents);
     }
     writeln!(
         out,
@@ -231,13 +225,11 @@ fn info(args: &InfoArgs) -> Result<(), Failure> {
         .runtime()?;
     }
     drop(out);
-    partial(&args.file, damage, messages)
+    partial(&args.file, &contents)
 }
 
 fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
     let contents = open(&args.file)?;
-    let damage = missing(&contents);
-    let messages = contents.messages.len();
     let summary = export(&contents, &args.topics.topics(), &args.out).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(
@@ -252,7 +244,7 @@ fn export_cmd(args: &ExportArgs) -> Result<(), Failure> {
         writeln!(out, "skipped: {p}").runtime()?;
     }
     drop(out);
-    partial(&args.file, damage, messages)
+    partial(&args.file, &contents)
 }
 
 fn recover(args: &RecoverArgs) -> Result<(), Failure> {
@@ -347,8 +339,6 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let settings = camera_settings(args).input()?;
     let file = load(args.config.as_deref()).input()?;
     let contents = open(&args.file)?;
-    let damage = missing(&contents);
-    let messages = contents.messages.len();
     let topics = args.topics.topics();
     let mut replay = match Replay::from_contents(&contents, &topics, &settings) {
         Err(e @ DatasetError::Camera { .. }) => {
@@ -514,5 +504,5 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     )
     .runtime()?;
     drop(out);
-    partial(&args.file, damage, messages)
+    partial(&args.file, &contents)
 }

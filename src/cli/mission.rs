@@ -133,6 +133,16 @@ struct Outcome {
     history: Vec<BeliefSnapshot>,
 }
 
+/// Actions of a mission with the camera and with the UV lamp.
+fn sensor_counts(log: &MissionLog) -> (usize, usize) {
+    let cameras = log
+        .steps
+        .iter()
+        .filter(|s| s.action.sensor == Sensor::Camera)
+        .count();
+    (cameras, log.steps.len() - cameras)
+}
+
 /// One action of a mission as JSON, as summaries list it.
 pub(super) fn step_json(step: &StepRecord) -> serde_json::Value {
     serde_json::json!({
@@ -271,6 +281,13 @@ fn fly(
         .unwrap_or_else(|| vec![false; truth.len()]);
     let arena = lab.arena_m();
     let cells = setup.setting.config.cells();
+    let initial_entropy = setup.setting.prior_belief().total_entropy();
+    let snapshot = |belief: &MarsBelief, actions: usize| BeliefSnapshot {
+        actions,
+        belief: (0..cells).map(|i| *belief.probabilities(i)).collect(),
+        info_gain: initial_entropy - belief.total_entropy(),
+        recognition: belief.recognition_of(truth.iter().copied()),
+    };
     let mut history = Vec::new();
     let (lab, log, recording) = run_recorded(
         lab,
@@ -279,29 +296,13 @@ fn fly(
         &truth,
         record,
         arena,
-        &mut |_, belief, _| {
-            history.push(BeliefSnapshot {
-                actions: history.len() + 1,
-                belief: (0..cells).map(|i| *belief.probabilities(i)).collect(),
-                // The prior's entropy is subtracted once the mission is over.
-                info_gain: -belief.total_entropy(),
-                recognition: belief.recognition_of(truth.iter().copied()),
-            });
-        },
+        &mut |_, belief, _| history.push(snapshot(belief, history.len() + 1)),
     )
     .runtime()?;
     // An action that ended the mission with a hardware failure got no callback: the belief it
     // left is the final one.
     if history.len() < log.steps.len() {
-        history.push(BeliefSnapshot {
-            actions: log.steps.len(),
-            belief: (0..cells).map(|i| *log.belief.probabilities(i)).collect(),
-            info_gain: -log.belief.total_entropy(),
-            recognition: log.belief.recognition_of(truth.iter().copied()),
-        });
-    }
-    for snapshot in &mut history {
-        snapshot.info_gain += log.initial_entropy;
+        history.push(snapshot(&log.belief, log.steps.len()));
     }
     let known = truth.iter().filter(|t| t.is_some()).count().max(1);
     let reachable_known = truth
@@ -417,12 +418,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let outcome = fly(&file, policy, args.seed, trial_seed, record.as_deref())?;
     let wall_s = wall.elapsed().as_secs_f64();
     let log = &outcome.log;
-    let cameras = log
-        .steps
-        .iter()
-        .filter(|s| s.action.sensor == Sensor::Camera)
-        .count();
-    let uvs = log.steps.len() - cameras;
+    let (cameras, uvs) = sensor_counts(log);
     let t = log.timings;
     let doc = serde_json::json!({
         "policy": policy.name(),
@@ -599,18 +595,8 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             collisions: o.collisions,
             spent: o.log.spent,
             end: end_text(&o.log.end),
-            camera_actions: o
-                .log
-                .steps
-                .iter()
-                .filter(|s| s.action.sensor == Sensor::Camera)
-                .count(),
-            uv_actions: o
-                .log
-                .steps
-                .iter()
-                .filter(|s| s.action.sensor == Sensor::Uv)
-                .count(),
+            camera_actions: sensor_counts(&o.log).0,
+            uv_actions: sensor_counts(&o.log).1,
             cells_visited: {
                 let mut cells: Vec<(i32, i32)> = std::iter::once(o.log.start)
                     .chain(o.log.steps.iter().map(|s| s.to))
