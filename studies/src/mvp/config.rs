@@ -43,7 +43,7 @@ pub struct MvpConfig {
     pub repeat_readings_informative: bool,
     /// The MCTS planner (50 iterations: MCTS-50).
     pub mcts: MctsConfig,
-    /// The informed MCTS planner (rollouts of 3 actions over exact one-step expected gains, which
+    /// The informed MCTS planner (rollouts of 2 actions over exact one-step expected gains, which
     /// need no calibration: `docs/decisions/0008-informed-mcts.md`).
     pub imcts: ImctsConfig,
 }
@@ -71,7 +71,7 @@ impl Default for MvpConfig {
             },
             imcts: ImctsConfig {
                 iterations: 100,
-                horizon: Some(3),
+                horizon: Some(2),
                 calibration_samples: 0,
                 ..ImctsConfig::default()
             },
