@@ -1,4 +1,5 @@
-//! Benchmark of the MVP study: one MCTS-50 decision at the start of a budget-140 mission.
+//! Benchmarks of the MVP study: one decision of each search planner (MCTS-50, informed MCTS with
+//! the study's defaults) and of Greedy at the start of a budget-140 mission.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -6,7 +7,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use knowledge::mvp_network;
-use planning::{MctsPlanner, Planner};
+use planning::{GreedyPlanner, ImctsPlanner, MctsPlanner, Planner};
 use studies::mvp::{MvpConfig, MvpDomain, MvpSetting};
 
 fn mvp(c: &mut Criterion) {
@@ -23,6 +24,14 @@ fn mvp(c: &mut Criterion) {
     group.throughput(Throughput::Elements(1));
     group.bench_function("mcts50_decision_budget_140", |b| {
         b.iter(|| black_box(mcts.plan(&domain)))
+    });
+    let mut imcts = ImctsPlanner::new(setting.config.imcts, 1);
+    group.bench_function("imcts_decision_budget_140", |b| {
+        b.iter(|| black_box(imcts.plan(&domain)))
+    });
+    let mut greedy = GreedyPlanner::new(setting.config.greedy_samples, 1);
+    group.bench_function("greedy_decision_budget_140", |b| {
+        b.iter(|| black_box(greedy.plan(&domain)))
     });
     group.finish();
 }
