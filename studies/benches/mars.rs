@@ -1,5 +1,5 @@
 //! Benchmarks of the Mars study: MCTS iterations per second from the start state at budget 100,
-//! one informed-MCTS decision (its default: 100 iterations) there, one Greedy decision, and one
+//! one informed-MCTS decision (the study's default: 40 iterations) there, one Greedy decision, and one
 //! belief update from a camera image.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
@@ -8,9 +8,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use knowledge::mars_network;
-use planning::{
-    GreedyPlanner, ImctsConfig, ImctsPlanner, MctsConfig, MctsPlanner, PlanRng, Planner,
-};
+use planning::{GreedyPlanner, ImctsPlanner, MctsConfig, MctsPlanner, PlanRng, Planner};
 use rand::SeedableRng;
 use studies::mars::{study_map, GridPose, MarsConfig, MarsDomain, MarsModel, MarsSetting, Motion};
 
@@ -46,7 +44,7 @@ fn mars(c: &mut Criterion) {
         b.iter(|| black_box(mcts.plan(&domain)))
     });
     group.throughput(Throughput::Elements(1));
-    let mut imcts = ImctsPlanner::new(ImctsConfig::default(), 1);
+    let mut imcts = ImctsPlanner::new(s.config.imcts, 1);
     group.bench_function("imcts_decision_budget_100", |b| {
         b.iter(|| black_box(imcts.plan(&domain)))
     });

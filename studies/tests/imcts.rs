@@ -10,8 +10,8 @@ use planning::{
     RewardKind,
 };
 use studies::mars::{
-    run_mission, study_map_with_walls, MarsConfig, MarsModel, MarsPolicy, MarsSetting, PolicyKind,
-    WorldKind,
+    run_mission, study_map_with_walls, GridPose, MarsAction, MarsConfig, MarsDomain, MarsModel,
+    MarsPolicy, MarsSetting, Motion, PolicyKind, Sensor, WorldKind,
 };
 
 /// A corridor of cells, each worth `value[i]` nats the first time the robot stands on it. The
@@ -241,6 +241,53 @@ fn bad_settings_are_named() {
     }
     .validate()
     .is_ok());
+}
+
+#[test]
+fn overlap_claims_make_a_reading_beside_a_sketched_one_worth_less() {
+    let uv = |motion| MarsAction {
+        motion,
+        sensor: Sensor::Uv,
+    };
+    let mut worth = Vec::new();
+    for overlap_claims in [false, true] {
+        let config = MarsConfig {
+            overlap_claims,
+            ..MarsConfig::default()
+        };
+        let model = MarsModel::new(&mars_network().unwrap()).unwrap();
+        let setting = MarsSetting::new(config, model).unwrap();
+        let belief = setting.prior_belief();
+        let domain = MarsDomain {
+            setting: &setting,
+            belief: &belief,
+            pose: GridPose {
+                x: 16,
+                y: 16,
+                heading: 0,
+            },
+            remaining: 100,
+        };
+        let mut sketch = domain.new_sketch();
+        domain.reset_sketch(&mut sketch);
+        // A UV reading of the next cell, from the start and after two readings of the start
+        // cell (turning away and back), whose kernel overlaps the next cell's.
+        let fresh = domain.estimate(&sketch, uv(Motion::Forward)).value;
+        domain.advance(&mut sketch, uv(Motion::TurnLeft90));
+        domain.advance(&mut sketch, uv(Motion::TurnRight90));
+        let beside = domain.estimate(&sketch, uv(Motion::Forward)).value;
+        assert!(fresh > 0.0);
+        worth.push(beside / fresh);
+    }
+    assert_eq!(
+        worth[0], 1.0,
+        "without claims the neighbour's reading keeps its worth"
+    );
+    assert!(
+        worth[1] < 0.9,
+        "with claims two readings beside it take a share of its worth: {}",
+        worth[1]
+    );
 }
 
 fn mars(world: WorldKind) -> MarsSetting {

@@ -309,6 +309,8 @@ impl MissionSetup {
             greedy_samples: config.greedy_samples,
             mcts: config.mcts,
             imcts: config.imcts,
+            // The lab's kernel reaches 49 cells: overlapping readings must share their worth.
+            overlap_claims: true,
             rock_density,
         };
         let model = MarsModel::new(network)?;

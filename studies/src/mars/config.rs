@@ -61,8 +61,15 @@ pub struct MarsConfig {
     pub greedy_samples: usize,
     /// The paper's MCTS planner.
     pub mcts: MctsConfig,
-    /// The informed MCTS planner.
+    /// The informed MCTS planner (40 iterations per decision, 20 calibration samples per first
+    /// action).
     pub imcts: ImctsConfig,
+    /// Whether informed MCTS's estimate lets every sketched reading claim its share of the
+    /// entropy around it, so that readings whose kernels overlap are worth less together than
+    /// apart. Off in the study, whose kernel reaches 13 cells, where the claims cost up to 3 nats
+    /// on the open map and 3 to 7 in the rooms world; on in the Mars Lab, whose kernel reaches 49
+    /// (decision 0008).
+    pub overlap_claims: bool,
 }
 
 impl Default for MarsConfig {
@@ -86,6 +93,7 @@ impl Default for MarsConfig {
             greedy_samples: 20,
             mcts: MctsConfig::default(),
             imcts: ImctsConfig::default(),
+            overlap_claims: false,
         }
     }
 }

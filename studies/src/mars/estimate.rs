@@ -4,10 +4,11 @@
 //! Both sensors inform `L` of the cell they read and, through the spatial kernel, of the cells
 //! around it; what they can still teach there is bounded by the entropy around the cell that
 //! the sequence has not yet claimed, `A(c) = sum_k w_k H(c + k) r(c + k)`, scaled by the mutual
-//! information one observation carries at the prior, relative to the prior entropy. Every
-//! sketched observation of expected information `q H0` at `c` claims its share of the cells
-//! around it: `r(c + k) *= 1 - q w_k`, so readings whose kernels overlap are worth less
-//! together than apart (diminishing returns within a region).
+//! information one observation carries at the prior, relative to the prior entropy. With
+//! `overlap_claims` (the Mars Lab), every sketched observation of expected information `q H0` at
+//! `c` claims its share of the cells around it: `r(c + k) *= 1 - q w_k`, so readings whose
+//! kernels overlap are worth less together than apart (diminishing returns within a region);
+//! without (the study), `r` stays 1.
 //!
 //! * camera: `sum over footprint cells c of fresh(c) * density * I(L; rock) / H0 * A(c)`, where
 //!   `fresh(c)` counts the rock cells of `c` in the footprint not seen before (in reality or
@@ -128,6 +129,9 @@ impl MarsDomain<'_> {
     /// Claims the share `q` (at full kernel weight) of the entropy around `cell`: an observation
     /// there of expected information `q * H0` leaves `1 - q w` of each neighbour's entropy.
     fn claim(&self, sketch: &mut MarsSketch, cell: usize, q: f64) {
+        if !self.setting.config.overlap_claims {
+            return;
+        }
         let g = self.setting.config.grid_cells as i32;
         let (cx, cy) = ((cell as i32) % g, (cell as i32) / g);
         for &(dx, dy, w) in self.setting.kernel.offsets() {
