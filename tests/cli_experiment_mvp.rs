@@ -44,6 +44,11 @@ fn a_small_study_with_a_terrain_prior_writes_tables_iv_to_vi() {
     }
     assert!(stdout.contains("24 trials"));
     assert!(out.join("info_gain.png").exists() && out.join("recognition.png").exists());
+    // Map 0 at budget 60, one panel per planner: two rows (of three, then one) of 20 x 20
+    // cells of 20 pixels.
+    assert!(stdout.contains("paths of map 0 at budget 60"), "{stdout}");
+    let paths = image::open(out.join("paths.png")).unwrap();
+    assert_eq!((paths.width(), paths.height()), (1320, 978));
 }
 
 #[test]

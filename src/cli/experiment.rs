@@ -10,16 +10,16 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
 use studies::experiment::{
-    run_trials, Column, Metric, Report, Study as _, StudyPlan, StudyPolicy, Trial,
+    run_trials, Column, Metric, Report, Study as _, StudyPlan, StudyPolicy, Trial, TrialKey,
 };
 use studies::mars::{MarsConfig, MarsModel, MarsSetting, MarsStudy, PolicyKind, WorldKind};
-use studies::mvp::{MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, MvpStudy};
+use studies::mvp::{mvp_map, MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, MvpStudy};
 
 use super::values::{
     count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,
 };
 use super::{Failure, InputError as _, RuntimeError as _};
-use crate::report::{box_plot_png, BoxGroup};
+use crate::report::{box_plot_png, mvp_paths_png, BoxGroup, MvpPathPanel, MvpPathsPicture};
 
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
@@ -435,5 +435,66 @@ fn mvp(args: &MvpArgs) -> Result<(), Failure> {
     let study = MvpStudy::new(&setting, priors);
     // Refused before any work, with exit code 2.
     study.check(&plan).input()?;
-    run_experiment(&study, &plan, args.jobs, &args.out)
+    run_experiment(&study, &plan, args.jobs, &args.out)?;
+    mvp_paths(&study, &setting, &plan, &args.out).runtime()
+}
+
+/// Replays map 0 at the largest budget for every planner of the plan and writes `paths.png`.
+fn mvp_paths(
+    study: &MvpStudy<'_>,
+    setting: &MvpSetting,
+    plan: &StudyPlan<MvpPolicyKind>,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let Some(&budget) = plan.budgets.iter().max() else {
+        return Ok(());
+    };
+    let world = mvp_map(setting, plan.seed, 0);
+    let mut panels = Vec::new();
+    for (slot, &policy) in plan.policies.iter().enumerate() {
+        let key = TrialKey {
+            map: 0,
+            budget,
+            policy,
+            slot,
+            seed: plan.seed,
+        };
+        let mission = study.mission(&world, &key)?;
+        panels.push(MvpPathPanel {
+            caption: format!(
+                "{}: {:.1} nats, {} readings, {} moves",
+                StudyPolicy::title(policy),
+                mission.info_gain,
+                mission.nss_readings,
+                mission.moves
+            ),
+            path: mission.path,
+        });
+    }
+    let names = |v| {
+        let n = setting.net.variable(v).states.clone();
+        [0, 1, 2].map(|i| n.get(i).cloned().unwrap_or_default())
+    };
+    let t = setting
+        .net
+        .var("T")
+        .context("the MVP network has no variable `T`")?;
+    let picture = MvpPathsPicture {
+        grid: setting.config.grid_cells,
+        terrain: world.terrain().to_vec(),
+        terrain_names: names(t),
+        title: format!(
+            "MVP study, map 0 of seed {}, budget {budget}: each planner's path and spectrometer readings",
+            plan.seed
+        ),
+        panels,
+    };
+    let file = out.join("paths.png");
+    mvp_paths_png(&file, &picture)?;
+    writeln!(
+        std::io::stdout().lock(),
+        "paths of map 0 at budget {budget}: {}",
+        file.display()
+    )?;
+    Ok(())
 }

@@ -259,3 +259,38 @@ fn the_gain_model_is_the_expectation_of_the_simulators_sampled_gains() {
         );
     }
 }
+
+#[test]
+fn a_trial_replays_as_the_same_mission() {
+    use studies::experiment::{run_trials, StudyPlan, TrialKey};
+    use studies::mvp::{MvpPriors, MvpStudy};
+    let s = fast();
+    let study = MvpStudy::new(&s, MvpPriors::default());
+    let plan = StudyPlan {
+        maps: 2,
+        budgets: vec![60],
+        policies: vec![MvpPolicyKind::Greedy, MvpPolicyKind::Imcts],
+        seed: 4,
+    };
+    let trials = run_trials(&study, &plan, &|| ()).unwrap();
+    for t in &trials {
+        let world = mvp_map(&s, plan.seed, t.map);
+        let slot = plan.policies.iter().position(|p| *p == t.policy).unwrap();
+        let key = TrialKey {
+            map: t.map,
+            budget: t.budget,
+            policy: t.policy,
+            slot,
+            seed: plan.seed,
+        };
+        let mission = study.mission(&world, &key).unwrap();
+        assert_eq!(
+            mission.info_gain, t.outcome.info_gain,
+            "{:?} map {}",
+            t.policy, t.map
+        );
+        assert_eq!(mission.path.last(), Some(&s.goal_cell()));
+        let stays = mission.path.windows(2).filter(|w| w[0] == w[1]).count();
+        assert_eq!(stays as u32, mission.nss_readings);
+    }
+}

@@ -107,20 +107,31 @@ impl Study for MvpStudy<'_> {
         world: &MvpWorld,
         key: &TrialKey<MvpPolicyKind>,
     ) -> Result<Outcome<MvpDetail>, MvpError> {
+        Ok(self.mission(world, key)?.into())
+    }
+}
+
+impl MvpStudy<'_> {
+    /// The whole mission of a trial (path and final belief included): what [`Study::trial`]
+    /// summarises, so a trial of the study can be replayed and drawn.
+    pub fn mission(
+        &self,
+        world: &MvpWorld,
+        key: &TrialKey<MvpPolicyKind>,
+    ) -> Result<MvpOutcome, MvpError> {
         let belief = self.setting.prior_belief(
             self.priors.terrain.map(|p| (world.terrain(), p)),
             self.priors.dirichlet,
         )?;
         let mut planner = MvpPolicy::new(key.policy, self.setting, key.planner_seed(12));
-        let out = run_mvp_mission(
+        Ok(run_mvp_mission(
             self.setting,
             world,
             belief,
             key.budget,
             &mut planner,
             key.noise_seed(13),
-        )?;
-        Ok(out.into())
+        )?)
     }
 }
 
