@@ -47,6 +47,9 @@ pub struct MarsSketch {
     residual: Vec<f64>,
     camera_weight: f64,
     uv_weight: f64,
+    /// Without overlap claims nothing is ever claimed, so the entropy around a cell is the
+    /// decision's: kept per cell once computed (NaN until then).
+    around: Vec<std::cell::Cell<f64>>,
 }
 
 /// `I(L; X)` in nats for an observation `X` with `P(X = x | L = l)` at `likelihood(l, x)`.
@@ -113,8 +116,21 @@ impl MarsDomain<'_> {
     }
 
     /// `sum_k w_k H(c + k) r(c + k)`: the kernel-weighted entropy around `cell` that the sketch
-    /// has not claimed.
+    /// has not claimed; without overlap claims `r = 1`, so it is computed once per cell and
+    /// decision.
     fn around(&self, sketch: &MarsSketch, cell: usize) -> f64 {
+        if !self.setting.config.overlap_claims {
+            let slot = &sketch.around[cell];
+            if slot.get().is_nan() {
+                slot.set(self.entropy_around(sketch, cell));
+            }
+            return slot.get();
+        }
+        self.entropy_around(sketch, cell)
+    }
+
+    /// [`Self::around`], computed.
+    fn entropy_around(&self, sketch: &MarsSketch, cell: usize) -> f64 {
         let g = self.setting.config.grid_cells as i32;
         let (cx, cy) = ((cell as i32) % g, (cell as i32) / g);
         let mut a = 0.0;
@@ -175,6 +191,7 @@ impl GainModel for MarsDomain<'_> {
             residual: vec![1.0; cells],
             camera_weight: self.setting.config.rock_density * rock / h0,
             uv_weight: uv / h0,
+            around: (0..cells).map(|_| std::cell::Cell::new(f64::NAN)).collect(),
         }
     }
 
