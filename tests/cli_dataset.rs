@@ -296,7 +296,6 @@ fn damaged_logs_give_errors_and_never_panic() {
         );
         assert!(stderr.contains("not the whole log"), "{stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
-        assert!(!stderr.contains("panicked"), "{stderr}");
     }
     // A chunk written twice: an error naming the file and the bytes, exit code 2.
     let (c, _, len) = *all.iter().filter(|r| r.1 == 0x06).nth(2).unwrap();

@@ -585,6 +585,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let mut rows: Vec<LabTrial> = Vec::new();
     for (trial, policy, r) in results {
         let o = r?;
+        let (cameras, uvs) = sensor_counts(&o.log);
         rows.push(LabTrial {
             trial,
             policy,
@@ -595,8 +596,8 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             collisions: o.collisions,
             spent: o.log.spent,
             end: end_text(&o.log.end),
-            camera_actions: sensor_counts(&o.log).0,
-            uv_actions: sensor_counts(&o.log).1,
+            camera_actions: cameras,
+            uv_actions: uvs,
             cells_visited: {
                 let mut cells: Vec<(i32, i32)> = std::iter::once(o.log.start)
                     .chain(o.log.steps.iter().map(|s| s.to))

@@ -44,7 +44,7 @@ const CAPTION_H: i32 = 24;
 const COLUMNS: usize = 3;
 
 /// Spectrometer readings per cell of a path: each step that stays in its cell.
-pub fn readings_per_cell(path: &[usize], cells: usize) -> Vec<u32> {
+fn readings_per_cell(path: &[usize], cells: usize) -> Vec<u32> {
     let mut readings = vec![0; cells];
     for w in path.windows(2) {
         if w[0] == w[1] && w[1] < cells {

@@ -48,7 +48,7 @@ pub struct MarsSketch {
     camera_weight: f64,
     uv_weight: f64,
     /// Without overlap claims nothing is ever claimed, so the entropy around a cell is the
-    /// decision's: kept per cell once computed (NaN until then).
+    /// decision's: kept per cell once computed (NaN until then; empty with claims).
     around: Vec<std::cell::Cell<f64>>,
 }
 
@@ -191,7 +191,11 @@ impl GainModel for MarsDomain<'_> {
             residual: vec![1.0; cells],
             camera_weight: self.setting.config.rock_density * rock / h0,
             uv_weight: uv / h0,
-            around: (0..cells).map(|_| std::cell::Cell::new(f64::NAN)).collect(),
+            around: if self.setting.config.overlap_claims {
+                Vec::new()
+            } else {
+                (0..cells).map(|_| std::cell::Cell::new(f64::NAN)).collect()
+            },
         }
     }
 
