@@ -19,10 +19,17 @@ fn the_default_mission_writes_a_summary_and_a_report() {
     let steps = doc["steps"].as_array().unwrap();
     assert_eq!(steps.len() as u64, doc["actions"].as_u64().unwrap());
     assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0);
-    // The mission shows the stack working: the camera is used and registers rocks, and the
-    // belief is clearly better than one that knows nothing.
-    assert!(doc["camera_actions"].as_u64().unwrap() >= 1, "{doc}");
-    assert!(doc["rocks_registered"].as_u64().unwrap() >= 1, "{doc}");
+    // Every action used one sensor, rocks come only from images, and the belief is clearly
+    // better than one that knows nothing. (Whether the camera pays is the planner's choice: in
+    // this lab an image is worth less than a fifth of a UV reading, decision 0012.)
+    let (cameras, uvs) = (
+        doc["camera_actions"].as_u64().unwrap(),
+        doc["uv_actions"].as_u64().unwrap(),
+    );
+    assert_eq!(cameras + uvs, doc["actions"].as_u64().unwrap(), "{doc}");
+    if cameras == 0 {
+        assert_eq!(doc["rocks_registered"], 0, "{doc}");
+    }
     assert!(
         doc["recognition_above_uniform"].as_f64().unwrap() >= 0.02,
         "{doc}"
@@ -41,6 +48,31 @@ fn the_default_mission_writes_a_summary_and_a_report() {
             && stdout.contains("timeline.png"),
         "{stdout}"
     );
+}
+
+#[test]
+fn a_mission_whose_images_pay_registers_rocks_from_them() {
+    // With the UV lamp priced out of the budget every action is an image: the camera, the
+    // segmentation and the rock registry work in the closed loop.
+    let dir = temp_dir("camera");
+    let file = dir.join("mission.toml");
+    std::fs::write(&file, "[mission]\nuv_cost = 31\n").unwrap();
+    let out = dir.join("out");
+    let (code, _, stderr) = continuum(&[
+        "mission",
+        "--config",
+        file.to_str().unwrap(),
+        "--no-record",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(doc["uv_actions"], 0, "{doc}");
+    assert!(doc["camera_actions"].as_u64().unwrap() >= 10, "{doc}");
+    assert!(doc["rocks_registered"].as_u64().unwrap() >= 5, "{doc}");
+    assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0, "{doc}");
 }
 
 #[test]

@@ -282,7 +282,9 @@ fn rocks_are_registered_through_the_rovers_own_camera_not_the_simulated_one() {
     let rover_file = dir.join("rover.toml");
     std::fs::write(
         &rover_file,
-        "[ros2.camera]\ncentre_x_m = 0.65\ncentre_y_m = 0.05\n",
+        // Images only (the UV lamp priced out of a budget of ten), so that rocks are registered
+        // whatever the planner would choose between the sensors.
+        "[ros2.camera]\ncentre_x_m = 0.65\ncentre_y_m = 0.05\n\n[mission]\nbudget = 10\nuv_cost = 31\n",
     )
     .unwrap();
     let out = dir.join("rover");

@@ -189,7 +189,11 @@ pub struct PerceptionConfig {
     pub classify: ClassifyConfig,
     /// Rock instances.
     pub rocks: RockConfig,
-    /// Discretisation of the rock features.
+    /// Discretisation of the measured rock features into the network's levels, calibrated for
+    /// the simulated lab's camera (circularity 0.75 / 0.88, size as the network's, colour
+    /// 0.33 / 0.45: the thresholds that misread fewest whole rocks of lab 7, `continuum perceive
+    /// eval` on `sim labelled-set --seed 7`; the network's own 0.38 / 0.52 read most
+    /// medium and high rocks one level darker, because shading darkens a rendered rock).
     pub feature_thresholds: FeatureThresholds,
     /// Discretisation of the UV blue-to-red ratio (1.52 and 2.16: the thresholds that misread
     /// fewest frames of the simulated lab, `cargo run --release --example lab_sensors`; the
@@ -205,7 +209,11 @@ impl Default for PerceptionConfig {
             model: None,
             classify: ClassifyConfig::default(),
             rocks: RockConfig::default(),
-            feature_thresholds: FeatureThresholds::default(),
+            feature_thresholds: FeatureThresholds {
+                circularity: LevelThresholds::new(0.75, 0.88),
+                colour: LevelThresholds::new(0.33, 0.45),
+                ..FeatureThresholds::default()
+            },
             uv_thresholds: LevelThresholds::new(1.52, 2.16),
         }
     }

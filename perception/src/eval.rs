@@ -29,12 +29,16 @@
 //!   centroid; pairs are matched one to one, closest first. Precision is matches over
 //!   detections, recall matches over true rocks (1 when there are none).
 //! - Feature-level accuracy: over matched pairs, the fraction whose discretised circularity,
-//!   size and colour equal the true rock's levels under the same thresholds.
+//!   size and colour equal the true rock's levels. True features from `NAME.rocks.json` are cut
+//!   at the network's levels ([`FeatureThresholds::default`]), detections at the segmenter's
+//!   `feature_thresholds`: a camera whose measurements are biased (rendered shading darkens
+//!   rocks, a lens blurs outlines) reads the network's levels once those thresholds are
+//!   calibrated, and [`fit_thresholds`] finds the calibration from the labelled rocks.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use hal::{CameraModel, FeatureLevels, FeatureThresholds, Frame, PixelEncoding};
+use hal::{CameraModel, FeatureLevels, FeatureThresholds, Frame, LevelThresholds, PixelEncoding};
 use serde::{Deserialize, Serialize};
 
 use crate::config::PerceptionConfig;
@@ -171,6 +175,8 @@ pub struct TruthRock {
 
 /// The true rocks of a mask of a segmented frame (one byte per pixel, 0 for ground), with the
 /// features of `labels` where given and measured on the mask, as detections are, otherwise.
+/// Given features are cut into levels at the network's thresholds
+/// ([`FeatureThresholds::default`]); measured ones at `thresholds`, the detections' own.
 pub fn truth_rocks(
     segmentation: &Segmentation,
     frame: &Frame,
@@ -194,24 +200,38 @@ pub fn truth_rocks(
         let rocks = segmentation.measure_mask(frame, &single)?;
         let given = labels.and_then(|l| l.rocks.iter().find(|r| r.label == value));
         for rock in rocks {
-            let features = match given {
-                Some(g) => RockFeatures {
-                    circularity: g.circularity,
-                    area_m2: g.area_m2,
-                    colour: g.colour,
-                },
-                None => rock.features,
+            // True features are cut at the network's levels; features measured on the true
+            // mask share the detections' measurement and so their thresholds.
+            let (features, levels) = match given {
+                Some(g) => {
+                    let f = RockFeatures {
+                        circularity: g.circularity,
+                        area_m2: g.area_m2,
+                        colour: g.colour,
+                    };
+                    (f, f.levels(&FeatureThresholds::default()))
+                }
+                None => (rock.features, rock.features.levels(thresholds)),
             };
             out.push(TruthRock {
                 label: value,
                 centroid_px: rock.centroid_px,
                 area_px: rock.area_px,
-                levels: features.levels(thresholds),
+                levels,
                 features,
             });
         }
     }
     Ok(out)
+}
+
+/// The raw features of a true rock and of the detection matched to it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FeaturePair {
+    /// The rock's true features.
+    pub truth: RockFeatures,
+    /// The features measured on the detection.
+    pub measured: RockFeatures,
 }
 
 /// How one frame was segmented against its labels.
@@ -235,6 +255,17 @@ pub struct ImageScore {
     /// `[true level][detected level]`.
     #[serde(default)]
     pub feature_confusion: [[[usize; 3]; 3]; 3],
+    /// Detected rocks wholly inside the frame: the ones a mission registers (it drops rocks cut
+    /// by the frame's border, whose outline and size are not those of the rock).
+    #[serde(default)]
+    pub whole_rocks: usize,
+    /// As `feature_confusion`, over the matched pairs whose detected rock is whole.
+    #[serde(default)]
+    pub whole_feature_confusion: [[[usize; 3]; 3]; 3],
+    /// The raw features of each matched pair whose detected rock is whole, true and measured:
+    /// what [`fit_thresholds`] calibrates the camera's level thresholds on.
+    #[serde(default)]
+    pub whole_pairs: Vec<FeaturePair>,
     /// Time to segment the frame, milliseconds.
     pub detect_ms: f64,
 }
@@ -301,6 +332,8 @@ pub fn score_frame(
     let mut matched = 0;
     let mut agreements = [0usize; 3];
     let mut confusion = [[[0usize; 3]; 3]; 3];
+    let mut whole_confusion = [[[0usize; 3]; 3]; 3];
+    let mut whole_pairs = Vec::new();
     for (_, ti, di) in pairs {
         if truth_used[ti] || det_used[di] {
             continue;
@@ -309,9 +342,18 @@ pub fn score_frame(
         det_used[di] = true;
         matched += 1;
         let (t, d) = (truth[ti].levels.as_array(), seg.rocks[di].levels.as_array());
+        if !seg.rocks[di].touches_border {
+            whole_pairs.push(FeaturePair {
+                truth: truth[ti].features,
+                measured: seg.rocks[di].features,
+            });
+        }
         for f in 0..3 {
             agreements[f] += usize::from(t[f] == d[f]);
             confusion[f][t[f].index()][d[f].index()] += 1;
+            if !seg.rocks[di].touches_border {
+                whole_confusion[f][t[f].index()][d[f].index()] += 1;
+            }
         }
     }
     Ok(ImageScore {
@@ -323,6 +365,9 @@ pub fn score_frame(
         matched,
         feature_agreements: agreements,
         feature_confusion: confusion,
+        whole_rocks: seg.rocks.iter().filter(|r| !r.touches_border).count(),
+        whole_feature_confusion: whole_confusion,
+        whole_pairs,
         detect_ms,
     })
 }
@@ -403,16 +448,18 @@ pub struct FeatureAccuracy {
     pub colour: Option<f64>,
 }
 
-/// What the camera really delivers, as the planner's camera model needs it: per feature
-/// (circularity, size, colour), `P(detected level | true level)` over matched rocks (rows with no
-/// matched rock are uniform), and the mean number of rocks detected per frame.
+/// What the camera really delivers to a mission, as the planner's camera model needs it: per
+/// feature (circularity, size, colour), `P(detected level | true level)` over the matched rocks
+/// wholly inside their frames (rows with no such rock are uniform), and the mean number of whole
+/// rocks detected per frame. A mission registers only whole rocks (a rock cut by the border has
+/// neither its outline nor its size), so rocks cut by the border count in neither.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CameraConfusion {
     /// Row-normalised confusion of each feature, `[feature][true][detected]`.
     pub confusion: [[[f64; 3]; 3]; 3],
-    /// Matched rocks behind each feature's rows, `[feature][true]`.
+    /// Matched whole rocks behind each feature's rows, `[feature][true]`.
     pub support: [[usize; 3]; 3],
-    /// Mean detected rocks per frame (true and false detections alike).
+    /// Mean whole rocks detected per frame (true and false detections alike).
     pub detected_rocks_per_frame: f64,
 }
 
@@ -433,6 +480,10 @@ pub struct EvalReport {
     pub feature_accuracy: FeatureAccuracy,
     /// The confusion of each discretised feature and the detections per frame.
     pub camera: CameraConfusion,
+    /// The detection thresholds that would misread the fewest matched whole rocks, per feature
+    /// (`None` where a true level has no such rock).
+    #[serde(default)]
+    pub fitted_thresholds: FittedThresholds,
     /// Mean time to segment a frame, milliseconds.
     pub mean_detect_ms: f64,
 }
@@ -477,16 +528,142 @@ pub fn summarise(images: Vec<ImageScore>) -> EvalReport {
             colour: agree(2),
         },
         camera: camera_confusion(&images),
+        fitted_thresholds: fit_thresholds(images.iter().flat_map(|s| &s.whole_pairs)),
         mean_detect_ms: images.iter().map(|s| s.detect_ms).sum::<f64>() / n,
         images,
     }
+}
+
+/// Per feature, the calibrated detection thresholds [`fit_thresholds`] found.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FittedThresholds {
+    /// Circularity.
+    pub circularity: Option<FittedCut>,
+    /// Area, square metres.
+    pub size_m2: Option<FittedCut>,
+    /// Brightness.
+    pub colour: Option<FittedCut>,
+}
+
+/// Thresholds fitted on labelled rocks, with how many rocks they misread and how many the
+/// thresholds in use misread.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FittedCut {
+    /// The two cut points, lower first.
+    pub thresholds: [f64; 2],
+    /// Rocks whose level the fitted thresholds misread.
+    pub misread: usize,
+    /// Rocks whose level the network's own thresholds misread.
+    pub misread_at_network_levels: usize,
+    /// Rocks fitted on.
+    pub rocks: usize,
+}
+
+/// Per feature, the two cut points on the measured values that misread the fewest rocks'
+/// true levels (the network's levels of their true features), by exhaustive search over the
+/// midpoints between measured values: the camera's calibration for
+/// `feature_thresholds`, as `uv_thresholds` is for the UV lamp. A feature is left out (`None`)
+/// when one of its true levels has no rock. Written by hand: a 1-D, two-cut, 0-1-loss fit over a
+/// few hundred points is a few lines of prefix sums, and no crate offers it.
+pub fn fit_thresholds<'a>(pairs: impl IntoIterator<Item = &'a FeaturePair>) -> FittedThresholds {
+    let network = FeatureThresholds::default();
+    let mut per: [Vec<(f64, usize)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for p in pairs {
+        let t = p.truth.levels(&network).as_array();
+        let m = [
+            p.measured.circularity,
+            p.measured.area_m2,
+            p.measured.colour,
+        ];
+        for f in 0..3 {
+            if m[f].is_finite() {
+                per[f].push((m[f], t[f].index()));
+            }
+        }
+    }
+    let cuts = [network.circularity, network.size_m2, network.colour];
+    let mut out = [None; 3];
+    for f in 0..3 {
+        out[f] = fit_cut(&mut per[f], cuts[f].as_pair());
+    }
+    FittedThresholds {
+        circularity: out[0],
+        size_m2: out[1],
+        colour: out[2],
+    }
+}
+
+fn fit_cut(points: &mut [(f64, usize)], network: [f64; 2]) -> Option<FittedCut> {
+    let mut present = [false; 3];
+    for &(_, y) in points.iter() {
+        present[y] = true;
+    }
+    if present.contains(&false) {
+        return None;
+    }
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let n = points.len();
+    // below[k][i]: points among the first i (lowest measured values) with true level k.
+    let mut below = [
+        vec![0usize; n + 1],
+        vec![0usize; n + 1],
+        vec![0usize; n + 1],
+    ];
+    for (i, &(_, y)) in points.iter().enumerate() {
+        for (k, b) in below.iter_mut().enumerate() {
+            b[i + 1] = b[i] + usize::from(k == y);
+        }
+    }
+    // Cut positions: between distinct neighbouring values (or at either end).
+    let positions: Vec<usize> = (0..=n)
+        .filter(|&i| i == 0 || i == n || points[i - 1].0 < points[i].0)
+        .collect();
+    let value_at = |i: usize| -> f64 {
+        match i {
+            0 => points[0].0 - 1e-9,
+            i if i == n => points[n - 1].0 + 1e-9,
+            // Above the value below the cut and at most the one above it, so that the value
+            // below stays below (`level` puts a value equal to a cut above it).
+            i => {
+                let (a, b) = (points[i - 1].0, points[i].0);
+                let mid = a + 0.5 * (b - a);
+                if mid > a {
+                    mid
+                } else {
+                    b
+                }
+            }
+        }
+    };
+    let mut best = (usize::MAX, 0, 0);
+    for (a, &i) in positions.iter().enumerate() {
+        for &j in &positions[a..] {
+            // Low below i, medium in [i, j), high from j.
+            let right = below[0][i] + (below[1][j] - below[1][i]) + (below[2][n] - below[2][j]);
+            let misread = n - right;
+            if misread < best.0 {
+                best = (misread, i, j);
+            }
+        }
+    }
+    let network_cut = LevelThresholds::new(network[0], network[1]);
+    let misread_at_network_levels = points
+        .iter()
+        .filter(|&&(m, y)| network_cut.level(m).index() != y)
+        .count();
+    Some(FittedCut {
+        thresholds: [value_at(best.1), value_at(best.2)],
+        misread: best.0,
+        misread_at_network_levels,
+        rocks: n,
+    })
 }
 
 /// Pools the frames' confusion counts into [`CameraConfusion`].
 fn camera_confusion(images: &[ImageScore]) -> CameraConfusion {
     let mut counts = [[[0usize; 3]; 3]; 3];
     for s in images {
-        for (f, feature) in s.feature_confusion.iter().enumerate() {
+        for (f, feature) in s.whole_feature_confusion.iter().enumerate() {
             for (t, row) in feature.iter().enumerate() {
                 for (d, c) in row.iter().enumerate() {
                     counts[f][t][d] += c;
@@ -507,11 +684,11 @@ fn camera_confusion(images: &[ImageScore]) -> CameraConfusion {
             }
         }
     }
-    let detected: usize = images.iter().map(|s| s.detected_rocks).sum();
+    let whole: usize = images.iter().map(|s| s.whole_rocks).sum();
     CameraConfusion {
         confusion,
         support,
-        detected_rocks_per_frame: detected as f64 / images.len().max(1) as f64,
+        detected_rocks_per_frame: whole as f64 / images.len().max(1) as f64,
     }
 }
 
@@ -538,4 +715,95 @@ pub fn evaluate(
         .map(|image| score_image(&segmenter, image, ground_sampling_m))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(summarise(scores))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pair(truth_colour: f64, measured_colour: f64) -> FeaturePair {
+        let rock = |colour| RockFeatures {
+            circularity: 0.8,
+            area_m2: 5.0e-4,
+            colour,
+        };
+        FeaturePair {
+            truth: rock(truth_colour),
+            measured: rock(measured_colour),
+        }
+    }
+
+    #[test]
+    fn a_camera_that_reads_rocks_darker_is_calibrated_by_the_fitted_thresholds() {
+        // True brightness spread over the three levels of the network (0.38 / 0.52); the camera
+        // measures 85% of it, so at the network's thresholds most medium and high rocks read a
+        // level too dark.
+        let pairs: Vec<FeaturePair> = (0..300)
+            .map(|i| {
+                let truth = 0.25 + 0.45 * f64::from(i) / 299.0;
+                pair(truth, 0.85 * truth)
+            })
+            .collect();
+        let fit = fit_thresholds(&pairs).colour.unwrap();
+        assert_eq!(fit.misread, 0);
+        assert!(fit.misread_at_network_levels > 100, "{fit:?}");
+        let [low, high] = fit.thresholds;
+        assert!((low - 0.85 * 0.38).abs() < 0.005, "{fit:?}");
+        assert!((high - 0.85 * 0.52).abs() < 0.005, "{fit:?}");
+        // Circularity and size read true: their fit keeps every rock right, but neither has
+        // rocks at all three levels here, so neither is fitted.
+        let fitted = fit_thresholds(&pairs);
+        assert!(fitted.circularity.is_none() && fitted.size_m2.is_none());
+    }
+
+    #[test]
+    fn the_fit_minimises_misreads_when_levels_overlap() {
+        // Low rocks measured at 0.1..0.4, medium at 0.3..0.6, high at 0.5..0.9: some overlap is
+        // unavoidable; the fit must still beat thresholds placed at either end.
+        let mut pairs = Vec::new();
+        for i in 0..100 {
+            let u = f64::from(i) / 99.0;
+            pairs.push(pair(0.30, 0.1 + 0.3 * u));
+            pairs.push(pair(0.45, 0.3 + 0.3 * u));
+            pairs.push(pair(0.60, 0.5 + 0.4 * u));
+        }
+        let fit = fit_thresholds(&pairs).colour.unwrap();
+        assert!(fit.misread <= 60, "{fit:?}");
+        let [low, high] = fit.thresholds;
+        assert!(
+            low > 0.3 && low < 0.41 && high > 0.5 && high < 0.61,
+            "{fit:?}"
+        );
+        let cut = LevelThresholds::new(low, high);
+        let wrong = pairs
+            .iter()
+            .filter(|p| {
+                cut.level(p.measured.colour) != p.truth.levels(&FeatureThresholds::default()).colour
+            })
+            .count();
+        assert_eq!(wrong, fit.misread);
+    }
+
+    #[test]
+    fn the_camera_model_counts_only_whole_rocks() {
+        let score = |detected, whole| ImageScore {
+            name: String::new(),
+            intersection_px: 0,
+            union_px: 0,
+            truth_rocks: detected,
+            detected_rocks: detected,
+            matched: 0,
+            feature_agreements: [0; 3],
+            feature_confusion: [[[5; 3]; 3]; 3],
+            whole_rocks: whole,
+            whole_feature_confusion: [[[0, 1, 0], [0, 1, 0], [0, 0, 1]]; 3],
+            whole_pairs: Vec::new(),
+            detect_ms: 0.0,
+        };
+        let cam = camera_confusion(&[score(6, 2), score(4, 3)]);
+        assert!((cam.detected_rocks_per_frame - 2.5).abs() < 1e-12);
+        // The confusion is that of the whole rocks, not of every matched one.
+        assert_eq!(cam.confusion[0][0], [0.0, 1.0, 0.0]);
+        assert_eq!(cam.support[2][2], 2);
+    }
 }

@@ -23,9 +23,9 @@ pub use config::{
 };
 pub use error::PerceptionError;
 pub use eval::{
-    camera_for, evaluate, read_mask, score_frame, score_image, segmenter_for, summarise,
-    truth_rocks, CameraConfusion, EvalReport, FeatureAccuracy, ImageScore, LabelledImage,
-    LabelledRock, LabelledSet, RockLabels, TruthRock,
+    camera_for, evaluate, fit_thresholds, read_mask, score_frame, score_image, segmenter_for,
+    summarise, truth_rocks, CameraConfusion, EvalReport, FeatureAccuracy, FeaturePair, FittedCut,
+    FittedThresholds, ImageScore, LabelledImage, LabelledRock, LabelledSet, RockLabels, TruthRock,
 };
 pub use learned::{
     FeatureVector, SuperpixelModel, TrainConfig, Tree, TreeNode, FEATURES, FEATURE_NAMES,

@@ -417,7 +417,7 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let cam = &report.camera;
     writeln!(
         out,
-        "camera model (for [mission.camera_model]): {:.2} rocks detected per frame; P(detected level | true level), rows low/medium/high:",
+        "camera model (for [mission.camera_model]): {:.2} whole rocks detected per frame; P(detected level | true level) of whole rocks, rows low/medium/high:",
         cam.detected_rocks_per_frame
     )
     .runtime()?;
@@ -431,6 +431,34 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
             .map(|(r, n)| format!("[{:.3}, {:.3}, {:.3}] (n {n})", r[0], r[1], r[2]))
             .collect();
         writeln!(out, "  {name:<12} {}", text.join("  ")).runtime()?;
+    }
+    let fit = &report.fitted_thresholds;
+    let fitted: Vec<String> = [
+        ("circularity", fit.circularity),
+        ("size_m2", fit.size_m2),
+        ("colour", fit.colour),
+    ]
+    .iter()
+    .filter_map(|(name, cut)| {
+        cut.map(|c| {
+            format!(
+                "{name} = [{}, {}] ({} of {} misread; {} at the network's levels)",
+                significant(c.thresholds[0]),
+                significant(c.thresholds[1]),
+                c.misread,
+                c.rocks,
+                c.misread_at_network_levels
+            )
+        })
+    })
+    .collect();
+    if !fitted.is_empty() {
+        writeln!(
+            out,
+            "calibrated thresholds over whole rocks (for [mission.perception.feature_thresholds]): {}",
+            fitted.join("; ")
+        )
+        .runtime()?;
     }
     let sheet = write_contact_sheet(&segmenter, &set.images, &report, gsd_m, &args.out)?;
     let worst: Vec<String> = worst_first(&report)
@@ -504,4 +532,13 @@ fn write_contact_sheet(
     let path = out.join("contact_sheet.png");
     classify(write_png(&path, &sheet)).map_err(|f| with_context(f, &path))?;
     Ok(path)
+}
+
+/// A value to four significant digits (areas in square metres are of order 1e-4).
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
 }

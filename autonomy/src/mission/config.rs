@@ -15,8 +15,9 @@ use planning::{ImctsConfig, MctsConfig};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraModelConfig {
-    /// Mean number of rocks perception reports per frame; the planner's prior rock density is
-    /// this over the footprint's rock cells. None: `rock_density` as given.
+    /// Mean number of whole rocks perception reports per frame (the ones a mission registers);
+    /// the planner's prior rock density is this over the footprint's rock cells. None:
+    /// `rock_density` as given.
     pub detected_rocks_per_frame: Option<f64>,
     /// `P(detected level | true level)` of each feature in the network's order (circularity,
     /// size, colour), rows low/medium/high: replaces the network's `P(Z_k | F_k)`, mixed with 3%
@@ -27,22 +28,22 @@ pub struct CameraModelConfig {
 impl Default for CameraModelConfig {
     fn default() -> Self {
         Self {
-            detected_rocks_per_frame: Some(4.06),
+            detected_rocks_per_frame: Some(2.66),
             confusion: Some([
                 [
-                    [0.763, 0.237, 0.000],
-                    [0.116, 0.653, 0.231],
-                    [0.012, 0.141, 0.847],
+                    [0.845, 0.155, 0.000],
+                    [0.158, 0.776, 0.066],
+                    [0.045, 0.258, 0.697],
                 ],
                 [
-                    [0.976, 0.024, 0.000],
-                    [0.127, 0.827, 0.045],
-                    [0.000, 0.103, 0.897],
+                    [0.988, 0.012, 0.000],
+                    [0.159, 0.826, 0.014],
+                    [0.000, 0.111, 0.889],
                 ],
                 [
-                    [1.000, 0.000, 0.000],
-                    [0.470, 0.520, 0.010],
-                    [0.011, 0.438, 0.551],
+                    [0.982, 0.018, 0.000],
+                    [0.200, 0.680, 0.120],
+                    [0.000, 0.147, 0.853],
                 ],
             ]),
         }
