@@ -171,6 +171,9 @@ pub struct TruthRock {
     pub features: RockFeatures,
     /// Its discretised features.
     pub levels: FeatureLevels,
+    /// True when its features come from the set's labels, false when they were measured on
+    /// the true mask.
+    pub labelled: bool,
 }
 
 /// The true rocks of a mask of a segmented frame (one byte per pixel, 0 for ground), with the
@@ -202,16 +205,16 @@ pub fn truth_rocks(
         for rock in rocks {
             // True features are cut at the network's levels; features measured on the true
             // mask share the detections' measurement and so their thresholds.
-            let (features, levels) = match given {
+            let (features, levels, labelled) = match given {
                 Some(g) => {
                     let f = RockFeatures {
                         circularity: g.circularity,
                         area_m2: g.area_m2,
                         colour: g.colour,
                     };
-                    (f, f.levels(&FeatureThresholds::default()))
+                    (f, f.levels(&FeatureThresholds::default()), true)
                 }
-                None => (rock.features, rock.features.levels(thresholds)),
+                None => (rock.features, rock.features.levels(thresholds), false),
             };
             out.push(TruthRock {
                 label: value,
@@ -219,6 +222,7 @@ pub fn truth_rocks(
                 area_px: rock.area_px,
                 levels,
                 features,
+                labelled,
             });
         }
     }
@@ -262,8 +266,9 @@ pub struct ImageScore {
     /// As `feature_confusion`, over the matched pairs whose detected rock is whole.
     #[serde(default)]
     pub whole_feature_confusion: [[[usize; 3]; 3]; 3],
-    /// The raw features of each matched pair whose detected rock is whole, true and measured:
-    /// what [`fit_thresholds`] calibrates the camera's level thresholds on.
+    /// The raw features of each matched pair whose detected rock is whole and whose true rock
+    /// is labelled, true and measured: what [`fit_thresholds`] calibrates the camera's level
+    /// thresholds on.
     #[serde(default)]
     pub whole_pairs: Vec<FeaturePair>,
     /// Time to segment the frame, milliseconds.
@@ -342,7 +347,9 @@ pub fn score_frame(
         det_used[di] = true;
         matched += 1;
         let (t, d) = (truth[ti].levels.as_array(), seg.rocks[di].levels.as_array());
-        if !seg.rocks[di].touches_border {
+        // Only labelled truth calibrates: features measured on the mask share the detections'
+        // bias.
+        if !seg.rocks[di].touches_border && truth[ti].labelled {
             whole_pairs.push(FeaturePair {
                 truth: truth[ti].features,
                 measured: seg.rocks[di].features,
@@ -546,7 +553,7 @@ pub struct FittedThresholds {
 }
 
 /// Thresholds fitted on labelled rocks, with how many rocks they misread and how many the
-/// thresholds in use misread.
+/// network's own thresholds misread.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FittedCut {
     /// The two cut points, lower first.
@@ -561,7 +568,8 @@ pub struct FittedCut {
 
 /// Per feature, the two cut points on the measured values that misread the fewest rocks'
 /// true levels (the network's levels of their true features), by exhaustive search over the
-/// midpoints between measured values: the camera's calibration for
+/// midpoints between measured values (of equally good cuts, the nearest to the network's): the
+/// camera's calibration for
 /// `feature_thresholds`, as `uv_thresholds` is for the UV lamp. A feature is left out (`None`)
 /// when one of its true levels has no rock. Written by hand: a 1-D, two-cut, 0-1-loss fit over a
 /// few hundred points is a few lines of prefix sums, and no crate offers it.
@@ -635,13 +643,16 @@ fn fit_cut(points: &mut [(f64, usize)], network: [f64; 2]) -> Option<FittedCut> 
             }
         }
     };
+    // Of equally good cuts, the one that moves least from the network's.
+    let change =
+        |i: usize, j: usize| (value_at(i) - network[0]).abs() + (value_at(j) - network[1]).abs();
     let mut best = (usize::MAX, 0, 0);
     for (a, &i) in positions.iter().enumerate() {
         for &j in &positions[a..] {
             // Low below i, medium in [i, j), high from j.
             let right = below[0][i] + (below[1][j] - below[1][i]) + (below[2][n] - below[2][j]);
             let misread = n - right;
-            if misread < best.0 {
+            if misread < best.0 || (misread == best.0 && change(i, j) < change(best.1, best.2)) {
                 best = (misread, i, j);
             }
         }
@@ -782,6 +793,32 @@ mod tests {
             })
             .count();
         assert_eq!(wrong, fit.misread);
+    }
+
+    #[test]
+    fn tied_measurements_are_never_split_by_a_cut() {
+        // Every measured value occurs twice, once for a rock of each of two adjacent levels: a
+        // cut may not fall between equal values, so each pair costs one misread.
+        let mut pairs = Vec::new();
+        for i in 0..30 {
+            let m = 0.2 + 0.01 * f64::from(i);
+            pairs.push(pair(0.30, m));
+            pairs.push(pair(0.45, m));
+        }
+        pairs.push(pair(0.60, 0.9));
+        let fit = fit_thresholds(&pairs).colour.unwrap();
+        assert_eq!(fit.misread, 30, "{fit:?}");
+        let cut = LevelThresholds::new(fit.thresholds[0], fit.thresholds[1]);
+        let wrong = pairs
+            .iter()
+            .filter(|p| {
+                cut.level(p.measured.colour) != p.truth.levels(&FeatureThresholds::default()).colour
+            })
+            .count();
+        assert_eq!(wrong, 30);
+        // Nothing to fit on.
+        assert_eq!(fit_thresholds(&[]), FittedThresholds::default());
+        assert!(fit_thresholds(&[pair(f64::NAN, 0.3)]).colour.is_none());
     }
 
     #[test]
