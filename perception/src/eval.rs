@@ -347,9 +347,10 @@ pub fn score_frame(
         det_used[di] = true;
         matched += 1;
         let (t, d) = (truth[ti].levels.as_array(), seg.rocks[di].levels.as_array());
+        let whole = !seg.rocks[di].touches_border;
         // Only labelled truth calibrates: features measured on the mask share the detections'
         // bias.
-        if !seg.rocks[di].touches_border && truth[ti].labelled {
+        if whole && truth[ti].labelled {
             whole_pairs.push(FeaturePair {
                 truth: truth[ti].features,
                 measured: seg.rocks[di].features,
@@ -358,7 +359,7 @@ pub fn score_frame(
         for f in 0..3 {
             agreements[f] += usize::from(t[f] == d[f]);
             confusion[f][t[f].index()][d[f].index()] += 1;
-            if !seg.rocks[di].touches_border {
+            if whole {
                 whole_confusion[f][t[f].index()][d[f].index()] += 1;
             }
         }

@@ -10,12 +10,11 @@ use knowledge::mars_network;
 use planning::{InfoDomain, PlanRng};
 use rand::{Rng, SeedableRng};
 use studies::mars::{GridPose, MarsConfig, MarsDomain, MarsModel, MarsSetting};
+use studies::stats::summary;
 
 fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, v.sqrt())
+    let s = summary(xs);
+    (s.mean, s.sd)
 }
 
 fn main() {

@@ -12,12 +12,11 @@ use knowledge::mvp_network;
 use planning::derive_seed;
 use rayon::prelude::*;
 use studies::mvp::{mvp_map, run_mvp_mission, MvpConfig, MvpPolicy, MvpPolicyKind, MvpSetting};
+use studies::stats::summary;
 
 fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, v.sqrt())
+    let s = summary(xs);
+    (s.mean, s.sd)
 }
 
 fn main() {
