@@ -24,7 +24,8 @@ use studies::stats::{paired_comparison, summary};
 use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 use crate::report::{
-    box_plot_png, mission_map_png, timeline_png, BeliefSnapshot, BoxGroup, MissionPicture,
+    box_plot_png, mission_map_png, timeline_gif, timeline_png, BeliefSnapshot, BoxGroup,
+    MissionPicture,
 };
 
 /// A mission file: the mission's settings and the simulated lab's.
@@ -471,6 +472,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let picture = picture(&file, &outcome, title, args.seed).runtime()?;
     mission_map_png(&args.out.join("report.png"), &picture).runtime()?;
     timeline_png(&args.out.join("timeline.png"), &picture, &outcome.history).runtime()?;
+    timeline_gif(&args.out.join("timeline.gif"), &picture, &outcome.history).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -521,7 +523,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     };
     writeln!(
         out,
-        "results in {} (summary.json, report.png, timeline.png{recorded})",
+        "results in {} (summary.json, report.png, timeline.png, timeline.gif{recorded})",
         args.out.display()
     )
     .runtime()?;

@@ -149,19 +149,114 @@ pub fn timeline_png(
     draw(path, picture, &panels)
 }
 
-fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::Result<()> {
-    ensure_font()?;
+/// The size in pixels of a picture of `panels` panels.
+fn picture_size(picture: &MissionPicture, panels: usize) -> (u32, u32) {
     let panel_w = (picture.arena_m.0 * PX_PER_M).round() as i32;
     let panel_h = (picture.arena_m.1 * PX_PER_M).round() as i32;
-    let count = panels.len() as i32;
+    let count = panels as i32;
     let width = (panel_w + 2 * MARGIN) as u32;
     let height = (count * panel_h + (count + 1) * MARGIN + LEGEND_H + 30) as u32;
-    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    (width, height)
+}
+
+/// Writes the mission as an animated GIF: one frame for the belief before the first action and
+/// one after each action, each the true types with the path so far above the belief, the last
+/// frame held longer. `snapshots` holds the belief after every action, in order.
+pub fn timeline_gif(
+    path: &Path,
+    picture: &MissionPicture,
+    snapshots: &[BeliefSnapshot],
+) -> anyhow::Result<()> {
+    use image::codecs::gif::{GifEncoder, Repeat};
+    ensure_font()?;
+    let what = path.display().to_string();
+    let size = picture_size(picture, 2);
+    let uniform = vec![[1.0 / 3.0; 3]; picture.belief.len()];
+    let total = picture.footprints.len();
+    let start = BeliefSnapshot {
+        actions: 0,
+        belief: uniform,
+        info_gain: 0.0,
+        recognition: f64::NAN,
+    };
+    let frames: Vec<&BeliefSnapshot> = std::iter::once(&start).chain(snapshots).collect();
+    let file = std::fs::File::create(path).with_context(|| format!("creating {what}"))?;
+    let mut encoder = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 30);
+    encoder
+        .set_repeat(Repeat::Infinite)
+        .with_context(|| format!("writing {what}"))?;
+    for (k, s) in frames.iter().enumerate() {
+        let caption = if s.actions == 0 {
+            "belief before the first action: nothing known".to_string()
+        } else {
+            format!(
+                "belief after {} of {total} actions: {:.1} nats, recognition {:.3}",
+                s.actions, s.info_gain, s.recognition
+            )
+        };
+        let panels = [
+            Panel {
+                caption: "ground truth: location types, the path so far".into(),
+                cells: Cells::Truth,
+                actions: s.actions.min(total),
+                rocks: false,
+            },
+            Panel {
+                caption,
+                cells: Cells::Belief(&s.belief),
+                actions: s.actions.min(total),
+                rocks: k + 1 == frames.len(),
+            },
+        ];
+        let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+            draw_on(&root, &what, picture, &panels)?;
+            root.present().with_context(|| format!("drawing {what}"))?;
+        }
+        let rgba: Vec<u8> = rgb
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect();
+        let image = image::RgbaImage::from_raw(size.0, size.1, rgba)
+            .with_context(|| format!("drawing {what}"))?;
+        let hold_ms = if k + 1 == frames.len() { 3000 } else { 700 };
+        let frame =
+            image::Frame::from_parts(image, 0, 0, image::Delay::from_numer_denom_ms(hold_ms, 1));
+        encoder
+            .encode_frame(frame)
+            .with_context(|| format!("writing {what}"))?;
+    }
+    Ok(())
+}
+
+fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::Result<()> {
+    ensure_font()?;
+    let size = picture_size(picture, panels.len());
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    let what = path.display().to_string();
+    draw_on(&root, &what, picture, panels)?;
+    root.present().with_context(|| format!("writing {what}"))?;
+    Ok(())
+}
+
+/// Draws the panels on `root` (of [`picture_size`]); `what` names the picture in errors.
+fn draw_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    what: &str,
+    picture: &MissionPicture,
+    panels: &[Panel<'_>],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let panel_h = (picture.arena_m.1 * PX_PER_M).round() as i32;
+    let count = panels.len() as i32;
     root.fill(&WHITE)
-        .with_context(|| format!("drawing {}", path.display()))?;
+        .with_context(|| format!("drawing {what}"))?;
     let title = (FONT, 18).into_font();
     root.draw_text(&picture.title, &title.color(&BLACK), (MARGIN, 8))
-        .with_context(|| format!("drawing {}", path.display()))?;
+        .with_context(|| format!("drawing {what}"))?;
     let label = (FONT, 15).into_font();
     for (index, panel) in panels.iter().enumerate() {
         let top = (index as i32 + 1) * MARGIN + 30 + index as i32 * panel_h;
@@ -172,7 +267,7 @@ fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::
             )
         };
         root.draw_text(&panel.caption, &label.color(&BLACK), (MARGIN, top - 20))
-            .with_context(|| format!("drawing {}", path.display()))?;
+            .with_context(|| format!("drawing {what}"))?;
         let rows = picture.belief.len() / picture.grid_width.max(1);
         for row in 0..rows {
             for col in 0..picture.grid_width {
@@ -204,7 +299,7 @@ fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::
                     [to_px(x0, y1), to_px(x1, y0)],
                     colour.filled(),
                 ))
-                .with_context(|| format!("drawing {}", path.display()))?;
+                .with_context(|| format!("drawing {what}"))?;
             }
         }
         for &(x, y, s) in &picture.obstacles {
@@ -212,7 +307,7 @@ fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::
                 [to_px(x, y + s), to_px(x + s, y)],
                 RED.filled(),
             ))
-            .with_context(|| format!("drawing {}", path.display()))?;
+            .with_context(|| format!("drawing {what}"))?;
         }
         // Footprints: green where a camera and a UV footprint coincide.
         let footprints = &picture.footprints[..panel.actions.min(picture.footprints.len())];
@@ -230,32 +325,32 @@ fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::
             let mut pts: Vec<(i32, i32)> = corners.iter().map(|&(x, y)| to_px(x, y)).collect();
             pts.push(pts[0]);
             root.draw(&PathElement::new(pts, colour.stroke_width(2)))
-                .with_context(|| format!("drawing {}", path.display()))?;
+                .with_context(|| format!("drawing {what}"))?;
         }
         if panel.rocks {
             for &(x, y) in &picture.rocks {
                 root.draw(&Circle::new(to_px(x, y), 3, RGBColor(230, 0, 200).filled()))
-                    .with_context(|| format!("drawing {}", path.display()))?;
+                    .with_context(|| format!("drawing {what}"))?;
             }
         }
         let poses = &picture.path[..(panel.actions + 1).min(picture.path.len())];
         let pts: Vec<(i32, i32)> = poses.iter().map(|&(x, y)| to_px(x, y)).collect();
         root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
-            .with_context(|| format!("drawing {}", path.display()))?;
+            .with_context(|| format!("drawing {what}"))?;
         if let Some(&first) = pts.first() {
             root.draw(&Circle::new(first, 5, BLACK.filled()))
-                .with_context(|| format!("drawing {}", path.display()))?;
+                .with_context(|| format!("drawing {what}"))?;
         }
         if let Some(&last) = pts.last() {
             root.draw(&Circle::new(last, 5, WHITE.filled()))
                 .and_then(|_| root.draw(&Circle::new(last, 5, BLACK.stroke_width(2))))
-                .with_context(|| format!("drawing {}", path.display()))?;
+                .with_context(|| format!("drawing {what}"))?;
         }
         root.draw(&Rectangle::new(
             [to_px(0.0, picture.arena_m.1), to_px(picture.arena_m.0, 0.0)],
             BLACK.stroke_width(1),
         ))
-        .with_context(|| format!("drawing {}", path.display()))?;
+        .with_context(|| format!("drawing {what}"))?;
     }
     // Legend.
     let y = count * panel_h + (count + 1) * MARGIN + 30;
@@ -275,13 +370,11 @@ fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::
         .collect();
     for (colour, name) in items {
         root.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], colour.filled()))
-            .with_context(|| format!("drawing {}", path.display()))?;
+            .with_context(|| format!("drawing {what}"))?;
         root.draw_text(&name, &label.color(&BLACK), (x + 22, y))
-            .with_context(|| format!("drawing {}", path.display()))?;
+            .with_context(|| format!("drawing {what}"))?;
         x += 30 + 9 * name.len() as i32;
     }
-    root.present()
-        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 
@@ -327,6 +420,54 @@ mod tests {
             info_gain: actions as f64,
             recognition: 0.4,
         }
+    }
+
+    #[test]
+    fn the_gif_shows_the_belief_before_the_first_action_and_after_each() {
+        use image::AnimationDecoder as _;
+        let dir = std::env::temp_dir().join(format!("continuum-gif-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("timeline.gif");
+        let snapshots: Vec<BeliefSnapshot> = (1..=5)
+            .map(|k| snapshot(k, 0.35 + 0.1 * k as f64))
+            .collect();
+        timeline_gif(&path, &picture(5), &snapshots).unwrap();
+        let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+        let frames = image::codecs::gif::GifDecoder::new(file)
+            .unwrap()
+            .into_frames()
+            .collect_frames()
+            .unwrap();
+        assert_eq!(frames.len(), 6, "the prior and one frame per action");
+        let (w, h) = picture_size(&picture(5), 2);
+        let panel_h = (2.0 * PX_PER_M) as u32;
+        let top = (2 * MARGIN) as u32 + 30 + panel_h;
+        let (x, y) = (MARGIN as u32 + (3.5 * PX_PER_M) as u32, top + panel_h / 4);
+        let mut paleness = Vec::new();
+        for frame in &frames {
+            let image = frame.buffer();
+            assert_eq!(image.dimensions(), (w, h));
+            let p = image.get_pixel(x, y).0;
+            paleness.push(p[..3].iter().map(|&v| u32::from(v)).sum::<u32>());
+        }
+        // The desert cell darkens as the belief grows more confident, frame after frame.
+        assert!(
+            paleness.windows(2).all(|p| p[0] > p[1]),
+            "paleness per frame {paleness:?}"
+        );
+        // And it is drawn in the desert colour (the palette is quantised, so within a few levels).
+        let last = frames[5].buffer().get_pixel(x, y).0;
+        let k = (0.85 - 1.0 / 3.0) / (2.0 / 3.0) * 0.85 + 0.15;
+        let expected = blend(TYPE_COLOURS[0], k);
+        for (got, want) in last[..3].iter().zip([expected.0, expected.1, expected.2]) {
+            assert!(got.abs_diff(want) <= 12, "{last:?} against {expected:?}");
+        }
+        let delay = |i: usize| frames[i].delay().numer_denom_ms();
+        assert!(
+            delay(5).0 * delay(0).1 > delay(0).0 * delay(5).1,
+            "the end is held longer"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -9,5 +9,7 @@ pub mod mvp_paths;
 
 pub use boxplot::{box_plot_png, BoxGroup};
 pub use lines::{log_x_lines_png, Panel, Series};
-pub use mission_map::{mission_map_png, timeline_png, BeliefSnapshot, MissionPicture};
+pub use mission_map::{
+    mission_map_png, timeline_gif, timeline_png, BeliefSnapshot, MissionPicture,
+};
 pub use mvp_paths::{mvp_paths_png, MvpPathPanel, MvpPathsPicture};
