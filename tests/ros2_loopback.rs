@@ -226,6 +226,19 @@ fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_e
         );
     }
     assert_eq!(s["rejected_messages"], 0);
+    // The pictures are written before the exit: the report, and the belief before the first
+    // action and after each of the mission's actions.
+    let png = std::fs::read(out.join("report.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(out.join("timeline.png").is_file());
+    use image::AnimationDecoder as _;
+    let gif = std::io::BufReader::new(std::fs::File::open(out.join("timeline.gif")).unwrap());
+    let frames = image::codecs::gif::GifDecoder::new(gif)
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), steps.len() + 1, "{s}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -281,13 +281,9 @@ fn fly(
         .map(|p| setup.setting.reachable_cells(p))
         .unwrap_or_else(|| vec![false; truth.len()]);
     let arena = lab.arena_m();
-    let cells = setup.setting.config.cells();
     let initial_entropy = setup.setting.prior_belief().total_entropy();
-    let snapshot = |belief: &MarsBelief, actions: usize| BeliefSnapshot {
-        actions,
-        belief: (0..cells).map(|i| *belief.probabilities(i)).collect(),
-        info_gain: initial_entropy - belief.total_entropy(),
-        recognition: belief.recognition_of(truth.iter().copied()),
+    let snapshot = |belief: &MarsBelief, actions: usize| {
+        belief_snapshot(belief, actions, initial_entropy, &truth)
     };
     let mut history = Vec::new();
     let (lab, log, recording) = run_recorded(
@@ -352,15 +348,52 @@ pub(super) fn sensor_footprints(
         .collect()
 }
 
-fn picture(
-    file: &MissionFile,
-    outcome: &Outcome,
+/// What a mission's pictures are drawn from: the site's occupancy map, the camera that drew the
+/// footprints, where the mission started, its log, the true types (None where unknown) and the
+/// belief after every action.
+pub(super) struct PictureParts<'a> {
+    pub occupancy: &'a hal::OccupancyGrid,
+    pub arena_m: (f64, f64),
+    pub cell_m: f64,
+    pub camera: &'a hal::CameraModel,
+    pub start: (f64, f64),
+    pub log: &'a MissionLog,
+    pub truth: &'a [Option<usize>],
+    pub history: &'a [BeliefSnapshot],
+}
+
+/// The mission's title line: planner, seed, gain, recognition (when the truth is known) and the
+/// sensor counts.
+pub(super) fn picture_title(
+    policy: PolicyKind,
+    seed: u64,
+    log: &MissionLog,
+    truth: &[Option<usize>],
+) -> String {
+    let (cameras, uvs) = sensor_counts(log);
+    let score = if truth.iter().any(Option::is_some) {
+        let r = recognition(log, truth);
+        format!(
+            ", recognition {r:.3} ({:+.3} over uniform)",
+            r - UNIFORM_RECOGNITION
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "{} mission, seed {seed}: {:.1} nats{score}, {cameras} camera + {uvs} UV actions",
+        policy.name(),
+        log.info_gain(),
+    )
+}
+
+/// Writes `report.png`, `timeline.png` and `timeline.gif` into `out`.
+pub(super) fn write_pictures(
+    out: &Path,
+    parts: &PictureParts<'_>,
     title: String,
-    lab_seed: u64,
-) -> anyhow::Result<MissionPicture> {
-    let lab = MarsLab::new(file.sim.clone(), lab_seed)?;
-    let cam = lab.model();
-    let occ = lab.occupancy();
+) -> anyhow::Result<()> {
+    let occ = parts.occupancy;
     let mut obstacles = Vec::new();
     for row in 0..occ.height {
         for col in 0..occ.width {
@@ -371,38 +404,53 @@ fn picture(
             }
         }
     }
-    let mut path = vec![(outcome.start.x_m, outcome.start.y_m)];
+    let log = parts.log;
+    let mut path = vec![parts.start];
     path.extend(
-        outcome
-            .log
-            .steps
+        log.steps
             .iter()
             .map(|s| (s.observed_from.x_m, s.observed_from.y_m)),
     );
     let footprints = sensor_footprints(
-        &cam,
-        outcome
-            .log
-            .steps
+        parts.camera,
+        log.steps
             .iter()
             .map(|s| (s.observed_from, s.action.sensor == Sensor::Uv)),
     );
-    let cells = outcome.log.belief.grid() * outcome.log.belief.rows();
-    Ok(MissionPicture {
-        arena_m: lab.arena_m(),
-        cell_m: file.mission.cell_size_m,
-        grid_width: outcome.log.belief.grid(),
-        truth: outcome.truth.clone(),
-        belief: (0..cells)
-            .map(|i| *outcome.log.belief.probabilities(i))
-            .collect(),
+    let cells = log.belief.grid() * log.belief.rows();
+    let picture = MissionPicture {
+        arena_m: parts.arena_m,
+        cell_m: parts.cell_m,
+        grid_width: log.belief.grid(),
+        truth: parts.truth.to_vec(),
+        belief: (0..cells).map(|i| *log.belief.probabilities(i)).collect(),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
         obstacles,
         path,
         footprints,
-        rocks: outcome.log.rock_positions.clone(),
+        rocks: log.rock_positions.clone(),
         title,
-    })
+    };
+    mission_map_png(&out.join("report.png"), &picture)?;
+    timeline_png(&out.join("timeline.png"), &picture, parts.history)?;
+    timeline_gif(&out.join("timeline.gif"), &picture, parts.history)?;
+    Ok(())
+}
+
+/// The belief after `actions` actions, scored against `truth`.
+pub(super) fn belief_snapshot(
+    belief: &MarsBelief,
+    actions: usize,
+    initial_entropy: f64,
+    truth: &[Option<usize>],
+) -> BeliefSnapshot {
+    let cells = belief.grid() * belief.rows();
+    BeliefSnapshot {
+        actions,
+        belief: (0..cells).map(|i| *belief.probabilities(i)).collect(),
+        info_gain: initial_entropy - belief.total_entropy(),
+        recognition: belief.recognition_of(truth.iter().copied()),
+    }
 }
 
 pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
@@ -459,20 +507,20 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     std::fs::write(&summary_path, serde_json::to_string_pretty(&doc).runtime()?)
         .with_context(|| format!("writing {}", summary_path.display()))
         .runtime()?;
-    let title = format!(
-        "{} mission, seed {}: {:.1} nats, recognition {:.3} ({:+.3} over uniform), {} camera + {} UV actions",
-        policy.name(),
-        args.seed,
-        log.info_gain(),
-        outcome.recognition,
-        outcome.recognition - UNIFORM_RECOGNITION,
-        cameras,
-        uvs
-    );
-    let picture = picture(&file, &outcome, title, args.seed).runtime()?;
-    mission_map_png(&args.out.join("report.png"), &picture).runtime()?;
-    timeline_png(&args.out.join("timeline.png"), &picture, &outcome.history).runtime()?;
-    timeline_gif(&args.out.join("timeline.gif"), &picture, &outcome.history).runtime()?;
+    let lab = MarsLab::new(file.sim.clone(), args.seed).runtime()?;
+    let camera = lab.model();
+    let parts = PictureParts {
+        occupancy: lab.occupancy(),
+        arena_m: lab.arena_m(),
+        cell_m: file.mission.cell_size_m,
+        camera: &camera,
+        start: (outcome.start.x_m, outcome.start.y_m),
+        log,
+        truth: &outcome.truth,
+        history: &outcome.history,
+    };
+    let title = picture_title(policy, args.seed, log, &outcome.truth);
+    write_pictures(&args.out, &parts, title).runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,

@@ -19,8 +19,8 @@ use simrover::SimConfig;
 use studies::mars::{MarsBelief, MarsPolicy, Sensor};
 
 use super::mission::{
-    end_text, hardware_failure, parse_policy, prepare, recognition, run_recorded, step_json,
-    MissionFile,
+    belief_snapshot, end_text, hardware_failure, parse_policy, picture_title, prepare, recognition,
+    run_recorded, step_json, write_pictures, MissionFile, PictureParts,
 };
 use super::values::{domain_id, rate_hz, seconds};
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -153,6 +153,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     let LabMission { lab, truth, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
     let site = marslab::lab_site(&lab);
     let arena = site.arena_m;
+    let occupancy = site.occupancy.clone();
     drop(lab);
     let mut rover = Ros2Rover::connect(file.ros2.clone()).runtime()?;
     rover
@@ -171,7 +172,15 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         setup.setting.config.rows() as u32,
         setup.config.cell_size_m,
     );
-    let mut publish = |rover: &mut Ros2Rover, _: &MarsBelief, layers: &[Vec<i8>]| {
+    let initial_entropy = setup.setting.prior_belief().total_entropy();
+    let mut history = Vec::new();
+    let mut publish = |rover: &mut Ros2Rover, belief: &MarsBelief, layers: &[Vec<i8>]| {
+        history.push(belief_snapshot(
+            belief,
+            history.len() + 1,
+            initial_entropy,
+            &truth,
+        ));
         let stamp = Time::from_seconds(rover.now_s());
         for (k, layer) in layers.iter().enumerate() {
             let grid = OccupancyGrid {
@@ -238,6 +247,33 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     std::fs::write(&path, serde_json::to_string_pretty(&doc).runtime()?)
         .with_context(|| format!("writing {}", path.display()))
         .runtime()?;
+    // An action that ended the mission with a hardware failure got no callback: the belief it
+    // left is the final one.
+    if history.len() < log.steps.len() {
+        history.push(belief_snapshot(
+            &log.belief,
+            log.steps.len(),
+            initial_entropy,
+            &truth,
+        ));
+    }
+    let start = setup.world_pose(log.start);
+    let parts = PictureParts {
+        occupancy: &occupancy,
+        arena_m: arena,
+        cell_m: setup.config.cell_size_m,
+        camera: &setup.camera,
+        start: (start.x_m, start.y_m),
+        log: &log,
+        truth: &truth,
+        history: &history,
+    };
+    write_pictures(
+        &args.out,
+        &parts,
+        picture_title(policy, args.seed, &log, &truth),
+    )
+    .runtime()?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -254,9 +290,10 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     .runtime()?;
     writeln!(
         out,
-        "ended: {}; results in {}",
+        "ended: {}; results in {} (summary.json, report.png, timeline.png, timeline.gif{})",
         end_text(&log.end),
-        args.out.display()
+        args.out.display(),
+        if args.no_record { "" } else { ", mission.mcap" }
     )
     .runtime()?;
     if let Some(Err(e)) = recording {
