@@ -43,14 +43,10 @@ fn the_default_mission_writes_a_summary_and_a_report() {
     let timeline = image::open(out.join("timeline.png")).unwrap();
     assert!(timeline.height() > report.height() * 3 / 2);
     // The animation: the belief before the first action, then after each.
-    use image::AnimationDecoder as _;
-    let gif = std::io::BufReader::new(std::fs::File::open(out.join("timeline.gif")).unwrap());
-    let frames = image::codecs::gif::GifDecoder::new(gif)
-        .unwrap()
-        .into_frames()
-        .collect_frames()
-        .unwrap();
-    assert_eq!(frames.len() as u64, doc["actions"].as_u64().unwrap() + 1);
+    assert_eq!(
+        support::gif_frames(&out.join("timeline.gif")) as u64,
+        doc["actions"].as_u64().unwrap() + 1
+    );
     assert!(
         stdout.contains("collisions")
             && stdout.contains("report.png")

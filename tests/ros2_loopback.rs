@@ -13,6 +13,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod support;
+
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
@@ -231,14 +233,11 @@ fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_e
     let png = std::fs::read(out.join("report.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(out.join("timeline.png").is_file());
-    use image::AnimationDecoder as _;
-    let gif = std::io::BufReader::new(std::fs::File::open(out.join("timeline.gif")).unwrap());
-    let frames = image::codecs::gif::GifDecoder::new(gif)
-        .unwrap()
-        .into_frames()
-        .collect_frames()
-        .unwrap();
-    assert_eq!(frames.len(), steps.len() + 1, "{s}");
+    assert_eq!(
+        support::gif_frames(&out.join("timeline.gif")),
+        steps.len() + 1,
+        "{s}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -33,3 +33,15 @@ pub fn temp_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// The number of frames of the animated GIF at `path`.
+pub fn gif_frames(path: &std::path::Path) -> usize {
+    use image::AnimationDecoder as _;
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    image::codecs::gif::GifDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap()
+        .len()
+}
