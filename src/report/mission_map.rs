@@ -159,9 +159,14 @@ fn picture_size(picture: &MissionPicture, panels: usize) -> (u32, u32) {
     (width, height)
 }
 
+/// Frames of [`timeline_gif`] at the most: a longer mission shows evenly spaced moments (its
+/// first and last always among them), so the file and the time to write it stay bounded.
+pub const MAX_GIF_FRAMES: usize = 120;
+
 /// Writes the mission as an animated GIF: one frame for the belief before the first action and
-/// one after each action, each the true types with the path so far above the belief, the last
-/// frame held longer. `snapshots` holds the belief after every action, in order.
+/// one after each action (at most [`MAX_GIF_FRAMES`], evenly spaced), each the true types with
+/// the path so far above the belief, the last frame held longer. `snapshots` holds the belief
+/// after every action, in order.
 pub fn timeline_gif(
     path: &Path,
     picture: &MissionPicture,
@@ -179,7 +184,15 @@ pub fn timeline_gif(
         info_gain: 0.0,
         recognition: f64::NAN,
     };
-    let frames: Vec<&BeliefSnapshot> = std::iter::once(&start).chain(snapshots).collect();
+    let all: Vec<&BeliefSnapshot> = std::iter::once(&start).chain(snapshots).collect();
+    let frames: Vec<&BeliefSnapshot> = if all.len() <= MAX_GIF_FRAMES {
+        all
+    } else {
+        let last = all.len() - 1;
+        (0..MAX_GIF_FRAMES)
+            .map(|k| all[k * last / (MAX_GIF_FRAMES - 1)])
+            .collect()
+    };
     let file = std::fs::File::create(path).with_context(|| format!("creating {what}"))?;
     let mut encoder = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 30);
     encoder
@@ -426,6 +439,17 @@ mod tests {
     fn the_gif_shows_the_belief_before_the_first_action_and_after_each() {
         use image::AnimationDecoder as _;
         let dir = std::env::temp_dir().join(format!("continuum-gif-{}", std::process::id()));
+        // A long mission keeps its first and last moments and evenly spaced ones between.
+        let long = dir.join("long.gif");
+        std::fs::create_dir_all(&dir).unwrap();
+        let many: Vec<BeliefSnapshot> = (1..=300).map(|k| snapshot(k, 0.4)).collect();
+        timeline_gif(&long, &picture(5), &many).unwrap();
+        let file = std::io::BufReader::new(std::fs::File::open(&long).unwrap());
+        let count = image::codecs::gif::GifDecoder::new(file)
+            .unwrap()
+            .into_frames()
+            .count();
+        assert_eq!(count, MAX_GIF_FRAMES);
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("timeline.gif");
         let snapshots: Vec<BeliefSnapshot> = (1..=5)
