@@ -145,7 +145,10 @@ fn a_marslab_trial_replays_as_a_mission() {
         study.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("summary.md"), "{stdout}");
+    assert!(
+        stdout.contains("summary.md") && stdout.contains("paths.png"),
+        "{stdout}"
+    );
     let csv = std::fs::read_to_string(study.join("trials.csv")).unwrap();
     let gain_of_trial = |trial: &str| -> f64 {
         csv.lines()
@@ -207,5 +210,13 @@ fn a_marslab_trial_replays_as_a_mission() {
     assert!(
         summary.contains("| camera | UV | cells | rocks |"),
         "{summary}"
+    );
+    // Trial 0 as each policy ran it: the truth and one belief panel per policy, the layout of a
+    // mission's report for the one policy here.
+    let paths = image::open(study.join("paths.png")).unwrap();
+    let report = image::open(out.join("report.png")).unwrap();
+    assert_eq!(
+        (paths.width(), paths.height()),
+        (report.width(), report.height())
     );
 }

@@ -24,8 +24,8 @@ use studies::stats::{paired_comparison, summary};
 use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 use crate::report::{
-    box_plot_png, mission_map_png, timeline_gif, timeline_png, BeliefSnapshot, BoxGroup,
-    MissionPicture,
+    box_plot_png, mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot,
+    BoxGroup, MissionPicture, PlannerRun, Track,
 };
 
 /// A mission file: the mission's settings and the simulated lab's.
@@ -387,13 +387,8 @@ pub(super) fn picture_title(
     )
 }
 
-/// Writes `report.png`, `timeline.png` and `timeline.gif` into `out`.
-pub(super) fn write_pictures(
-    out: &Path,
-    parts: &PictureParts<'_>,
-    title: String,
-) -> anyhow::Result<()> {
-    let occ = parts.occupancy;
+/// The occupied cells of an occupancy map as squares (x, y, side), metres.
+fn obstacle_squares(occ: &hal::OccupancyGrid) -> Vec<(f64, f64, f64)> {
     let mut obstacles = Vec::new();
     for row in 0..occ.height {
         for col in 0..occ.width {
@@ -404,31 +399,55 @@ pub(super) fn write_pictures(
             }
         }
     }
-    let log = parts.log;
-    let mut path = vec![parts.start];
+    obstacles
+}
+
+/// A mission's path from `start`, its footprints seen through `camera`, and its rocks.
+fn track_of(camera: &hal::CameraModel, start: (f64, f64), log: &MissionLog) -> Track {
+    let mut path = vec![start];
     path.extend(
         log.steps
             .iter()
             .map(|s| (s.observed_from.x_m, s.observed_from.y_m)),
     );
     let footprints = sensor_footprints(
-        parts.camera,
+        camera,
         log.steps
             .iter()
             .map(|s| (s.observed_from, s.action.sensor == Sensor::Uv)),
     );
+    Track {
+        path,
+        footprints,
+        rocks: log.rock_positions.clone(),
+    }
+}
+
+/// The final belief of a mission, per cell.
+fn final_belief(log: &MissionLog) -> Vec<[f64; 3]> {
     let cells = log.belief.grid() * log.belief.rows();
+    (0..cells).map(|i| *log.belief.probabilities(i)).collect()
+}
+
+/// Writes `report.png`, `timeline.png` and `timeline.gif` into `out`.
+pub(super) fn write_pictures(
+    out: &Path,
+    parts: &PictureParts<'_>,
+    title: String,
+) -> anyhow::Result<()> {
+    let log = parts.log;
+    let track = track_of(parts.camera, parts.start, log);
     let picture = MissionPicture {
         arena_m: parts.arena_m,
         cell_m: parts.cell_m,
         grid_width: log.belief.grid(),
         truth: parts.truth.to_vec(),
-        belief: (0..cells).map(|i| *log.belief.probabilities(i)).collect(),
+        belief: final_belief(log),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
-        obstacles,
-        path,
-        footprints,
-        rocks: log.rock_positions.clone(),
+        obstacles: obstacle_squares(parts.occupancy),
+        path: track.path,
+        footprints: track.footprints,
+        rocks: track.rocks,
         title,
     };
     mission_map_png(&out.join("report.png"), &picture)?;
@@ -597,6 +616,54 @@ pub(super) fn hardware_failure(end: &MissionEnd, out: &Path) -> Result<(), Failu
     }
 }
 
+/// Writes trial 0 as every policy ran it: the lab's truth, then each policy's final belief with
+/// its path, footprints and rocks, in the order of `policies`.
+fn write_planners_png(
+    path: &Path,
+    file: &MissionFile,
+    seed: u64,
+    policies: &[PolicyKind],
+    runs: &[(PolicyKind, Outcome)],
+) -> anyhow::Result<()> {
+    let Some((_, any)) = runs.first() else {
+        return Ok(());
+    };
+    let lab = MarsLab::new(file.sim.clone(), seed)?;
+    let camera = lab.model();
+    let picture = MissionPicture {
+        arena_m: lab.arena_m(),
+        cell_m: file.mission.cell_size_m,
+        grid_width: any.log.belief.grid(),
+        truth: any.truth.clone(),
+        belief: final_belief(&any.log),
+        type_names: LocationType::ALL.map(|t| t.name().to_string()),
+        obstacles: obstacle_squares(lab.occupancy()),
+        path: Vec::new(),
+        footprints: Vec::new(),
+        rocks: Vec::new(),
+        title: format!("Mars Lab, seed {seed}, trial 0: each planner's path and final belief"),
+    };
+    let runs: Vec<PlannerRun> = policies
+        .iter()
+        .filter_map(|p| runs.iter().find(|(q, _)| q == p))
+        .map(|(p, o)| {
+            let (cameras, uvs) = sensor_counts(&o.log);
+            PlannerRun {
+                caption: format!(
+                    "{}: {:.1} nats, recognition {:.3}, {cameras} camera + {uvs} UV actions, {} rocks",
+                    p.name(),
+                    o.log.info_gain(),
+                    o.recognition,
+                    o.log.rocks_known
+                ),
+                belief: final_belief(&o.log),
+                track: track_of(&camera, (o.start.x_m, o.start.y_m), &o.log),
+            }
+        })
+        .collect();
+    planners_png(path, &picture, &runs)
+}
+
 pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let policies: Vec<PolicyKind> = args
         .policies
@@ -633,6 +700,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     });
     bar.finish_and_clear();
     let mut rows: Vec<LabTrial> = Vec::new();
+    let mut first_trial: Vec<(PolicyKind, Outcome)> = Vec::new();
     for (trial, policy, r) in results {
         let o = r?;
         let (cameras, uvs) = sensor_counts(&o.log);
@@ -659,7 +727,18 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             },
             rocks_registered: o.log.rocks_known,
         });
+        if trial == 0 {
+            first_trial.push((policy, o));
+        }
     }
+    write_planners_png(
+        &args.out.join("paths.png"),
+        &file,
+        args.seed,
+        &policies,
+        &first_trial,
+    )
+    .runtime()?;
     let csv_path = args.out.join("trials.csv");
     let mut w = csv::Writer::from_path(&csv_path)
         .with_context(|| format!("writing {}", csv_path.display()))
@@ -818,7 +897,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "{md}\nresults in {} (summary.md, trials.csv, info_gain.png, recognition.png)",
+        "{md}\nresults in {} (summary.md, trials.csv, info_gain.png, recognition.png, paths.png)",
         args.out.display()
     )
     .runtime()?;

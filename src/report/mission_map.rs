@@ -70,6 +70,60 @@ struct Panel<'a> {
     cells: Cells<'a>,
     actions: usize,
     rocks: bool,
+    /// The panel's own path, footprints and rocks (the picture's when `None`).
+    track: Option<&'a Track>,
+}
+
+/// One mission's track: the poses of its path in order, its sensor footprints (the four
+/// corners and whether the UV lamp was used) and the rocks it registered, world metres.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Track {
+    /// The poses of the path, the start first.
+    pub path: Vec<(f64, f64)>,
+    /// Sensor footprints, one per action.
+    pub footprints: Vec<([(f64, f64); 4], bool)>,
+    /// Registered rocks.
+    pub rocks: Vec<(f64, f64)>,
+}
+
+/// One planner's run of a trial, for [`planners_png`]: a caption, its final belief and its
+/// track.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerRun {
+    /// The panel's caption.
+    pub caption: String,
+    /// The final belief over the location types per cell.
+    pub belief: Vec<[f64; 3]>,
+    /// Where it went and what it looked at.
+    pub track: Track,
+}
+
+/// Writes one trial as several planners ran it: the true types, then each planner's final belief
+/// with its own path, footprints and registered rocks. `picture` gives the lab (arena, cells,
+/// truth, obstacles, names, title); its own track is not drawn.
+pub fn planners_png(
+    path: &Path,
+    picture: &MissionPicture,
+    runs: &[PlannerRun],
+) -> anyhow::Result<()> {
+    let none = Track::default();
+    let mut panels = vec![Panel {
+        caption: "ground truth: location types".into(),
+        cells: Cells::Truth,
+        actions: 0,
+        rocks: false,
+        track: Some(&none),
+    }];
+    for run in runs {
+        panels.push(Panel {
+            caption: run.caption.clone(),
+            cells: Cells::Belief(&run.belief),
+            actions: run.track.footprints.len(),
+            rocks: true,
+            track: Some(&run.track),
+        });
+    }
+    draw(path, picture, &panels)
 }
 
 /// A belief part-way through a mission, for [`timeline_png`].
@@ -97,12 +151,14 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
                 cells: Cells::Truth,
                 actions,
                 rocks: true,
+                track: None,
             },
             Panel {
                 caption: "final belief: most likely type, paler = less confident".into(),
                 cells: Cells::Belief(&picture.belief),
                 actions,
                 rocks: true,
+                track: None,
             },
         ],
     )
@@ -121,6 +177,7 @@ pub fn timeline_png(
         cells: Cells::Truth,
         actions: picture.footprints.len(),
         rocks: false,
+        track: None,
     }];
     let n = snapshots.len();
     let mut picks: Vec<usize> = [0, n.saturating_sub(1) / 2, n.saturating_sub(1)]
@@ -144,6 +201,7 @@ pub fn timeline_png(
             cells: Cells::Belief(&s.belief),
             actions: s.actions.min(picture.footprints.len()),
             rocks: k + 1 == n,
+            track: None,
         });
     }
     draw(path, picture, &panels)
@@ -213,12 +271,14 @@ pub fn timeline_gif(
                 cells: Cells::Truth,
                 actions: s.actions.min(total),
                 rocks: false,
+                track: None,
             },
             Panel {
                 caption,
                 cells: Cells::Belief(&s.belief),
                 actions: s.actions.min(total),
                 rocks: k + 1 == frames.len(),
+                track: None,
             },
         ];
         let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
@@ -323,7 +383,11 @@ where
             .with_context(|| format!("drawing {what}"))?;
         }
         // Footprints: green where a camera and a UV footprint coincide.
-        let footprints = &picture.footprints[..panel.actions.min(picture.footprints.len())];
+        let (track_path, track_footprints, track_rocks) = match panel.track {
+            Some(t) => (&t.path, &t.footprints, &t.rocks),
+            None => (&picture.path, &picture.footprints, &picture.rocks),
+        };
+        let footprints = &track_footprints[..panel.actions.min(track_footprints.len())];
         for (k, (corners, uv)) in footprints.iter().enumerate() {
             let both = footprints.iter().enumerate().any(|(j, (c, u))| {
                 j != k && u != uv && (c[0].0 - corners[0].0).hypot(c[0].1 - corners[0].1) < 1e-3
@@ -341,12 +405,12 @@ where
                 .with_context(|| format!("drawing {what}"))?;
         }
         if panel.rocks {
-            for &(x, y) in &picture.rocks {
+            for &(x, y) in track_rocks {
                 root.draw(&Circle::new(to_px(x, y), 3, RGBColor(230, 0, 200).filled()))
                     .with_context(|| format!("drawing {what}"))?;
             }
         }
-        let poses = &picture.path[..(panel.actions + 1).min(picture.path.len())];
+        let poses = &track_path[..(panel.actions + 1).min(track_path.len())];
         let pts: Vec<(i32, i32)> = poses.iter().map(|&(x, y)| to_px(x, y)).collect();
         root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
             .with_context(|| format!("drawing {what}"))?;
@@ -433,6 +497,42 @@ mod tests {
             info_gain: actions as f64,
             recognition: 0.4,
         }
+    }
+
+    #[test]
+    fn each_planner_is_drawn_with_its_own_path() {
+        let dir = std::env::temp_dir().join(format!("continuum-planners-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("paths.png");
+        // One planner crosses the lab along y = 1.0 m, the other along y = 0.5 m.
+        let run = |y: f64, name: &str| PlannerRun {
+            caption: name.into(),
+            belief: vec![[0.8, 0.1, 0.1]; 8],
+            track: Track {
+                path: vec![(0.5, y), (2.5, y)],
+                footprints: vec![([(2.5, y), (2.7, y), (2.7, y + 0.2), (2.5, y + 0.2)], true)],
+                rocks: Vec::new(),
+            },
+        };
+        let lab = picture(5);
+        planners_png(&path, &lab, &[run(1.0, "a"), run(0.5, "b")]).unwrap();
+        let image = image::open(&path).unwrap().to_rgb8();
+        assert_eq!(image.dimensions(), picture_size(&lab, 3));
+        let panel_h = (2.0 * PX_PER_M) as u32;
+        let top = |i: u32| (i + 1) * MARGIN as u32 + 30 + i * panel_h;
+        let px = |panel: u32, x: f64, y: f64| {
+            let (u, v) = (
+                MARGIN as u32 + (x * PX_PER_M) as u32,
+                top(panel) + panel_h - (y * PX_PER_M) as u32,
+            );
+            image.get_pixel(u, v).0
+        };
+        let black = |p: [u8; 3]| p.iter().all(|&v| v < 60);
+        // Halfway along each path: black on its own panel, not on the other's nor the truth's.
+        assert!(black(px(1, 1.5, 1.0)) && !black(px(2, 1.5, 1.0)));
+        assert!(black(px(2, 1.5, 0.5)) && !black(px(1, 1.5, 0.5)));
+        assert!(!black(px(0, 1.5, 1.0)) && !black(px(0, 1.5, 0.5)));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod mvp_paths;
 pub use boxplot::{box_plot_png, BoxGroup};
 pub use lines::{log_x_lines_png, Panel, Series};
 pub use mission_map::{
-    mission_map_png, timeline_gif, timeline_png, BeliefSnapshot, MissionPicture,
+    mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot, MissionPicture,
+    PlannerRun, Track,
 };
 pub use mvp_paths::{mvp_paths_png, MvpPathPanel, MvpPathsPicture};
