@@ -16,9 +16,9 @@ use knowledge::mars_network;
 use simrover::LocationType;
 use studies::mars::{Sensor, LOCATION_TYPES};
 
-use super::mission::{load, sensor_footprints};
+use super::mission::{cell_beliefs, load, sensor_footprints};
 use super::{Failure, InputError as _, RuntimeError as _};
-use crate::report::{mission_map_png, MissionPicture};
+use crate::report::{mission_map_png, MissionPicture, Track};
 
 /// `continuum dataset ...`.
 #[derive(Debug, Subcommand)]
@@ -435,14 +435,14 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         cell_m: file.mission.cell_size_m,
         grid_width: report.belief.grid(),
         truth: truth.clone().unwrap_or_else(|| vec![None; cells]),
-        belief: (0..cells)
-            .map(|i| *report.belief.probabilities(i))
-            .collect(),
+        belief: cell_beliefs(&report.belief),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
         obstacles: Vec::new(),
-        path: poses.iter().map(|(p, _)| (p.x_m, p.y_m)).collect(),
-        footprints: sensor_footprints(&camera, poses.iter().copied()),
-        rocks: Vec::new(),
+        track: Track {
+            path: poses.iter().map(|(p, _)| (p.x_m, p.y_m)).collect(),
+            footprints: sensor_footprints(&camera, poses.iter().copied()),
+            rocks: Vec::new(),
+        },
         title: format!(
             "offline evaluation of {}: {} of {} frames used, {:.1} nats",
             args.file

@@ -16,7 +16,7 @@ use marslab::LabMission;
 use planning::derive_seed;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use simrover::{LocationType, MarsLab, SimConfig};
+use simrover::{LocationType, SimConfig};
 use studies::experiment::p_text;
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
 use studies::stats::{paired_comparison, summary};
@@ -132,6 +132,10 @@ struct Outcome {
     recording: RecordingOutcome,
     /// The belief after every action that observed or failed to.
     history: Vec<BeliefSnapshot>,
+    /// The lab's a-priori occupancy map, arena and camera, for the mission's pictures.
+    occupancy: hal::OccupancyGrid,
+    arena_m: (f64, f64),
+    camera: hal::CameraModel,
 }
 
 /// Actions of a mission with the camera and with the UV lamp.
@@ -322,6 +326,9 @@ fn fly(
         log,
         recording,
         history,
+        occupancy: lab.occupancy().clone(),
+        arena_m: arena,
+        camera: lab.model(),
     })
 }
 
@@ -423,10 +430,10 @@ fn track_of(camera: &hal::CameraModel, start: (f64, f64), log: &MissionLog) -> T
     }
 }
 
-/// The final belief of a mission, per cell.
-fn final_belief(log: &MissionLog) -> Vec<[f64; 3]> {
-    let cells = log.belief.grid() * log.belief.rows();
-    (0..cells).map(|i| *log.belief.probabilities(i)).collect()
+/// A belief over the location types, per cell.
+pub(super) fn cell_beliefs(belief: &MarsBelief) -> Vec<[f64; 3]> {
+    let cells = belief.grid() * belief.rows();
+    (0..cells).map(|i| *belief.probabilities(i)).collect()
 }
 
 /// Writes `report.png`, `timeline.png` and `timeline.gif` into `out`.
@@ -442,12 +449,10 @@ pub(super) fn write_pictures(
         cell_m: parts.cell_m,
         grid_width: log.belief.grid(),
         truth: parts.truth.to_vec(),
-        belief: final_belief(log),
+        belief: cell_beliefs(&log.belief),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
         obstacles: obstacle_squares(parts.occupancy),
-        path: track.path,
-        footprints: track.footprints,
-        rocks: track.rocks,
+        track,
         title,
     };
     mission_map_png(&out.join("report.png"), &picture)?;
@@ -463,10 +468,9 @@ pub(super) fn belief_snapshot(
     initial_entropy: f64,
     truth: &[Option<usize>],
 ) -> BeliefSnapshot {
-    let cells = belief.grid() * belief.rows();
     BeliefSnapshot {
         actions,
-        belief: (0..cells).map(|i| *belief.probabilities(i)).collect(),
+        belief: cell_beliefs(belief),
         info_gain: initial_entropy - belief.total_entropy(),
         recognition: belief.recognition_of(truth.iter().copied()),
     }
@@ -526,13 +530,11 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     std::fs::write(&summary_path, serde_json::to_string_pretty(&doc).runtime()?)
         .with_context(|| format!("writing {}", summary_path.display()))
         .runtime()?;
-    let lab = MarsLab::new(file.sim.clone(), args.seed).runtime()?;
-    let camera = lab.model();
     let parts = PictureParts {
-        occupancy: lab.occupancy(),
-        arena_m: lab.arena_m(),
+        occupancy: &outcome.occupancy,
+        arena_m: outcome.arena_m,
         cell_m: file.mission.cell_size_m,
-        camera: &camera,
+        camera: &outcome.camera,
         start: (outcome.start.x_m, outcome.start.y_m),
         log,
         truth: &outcome.truth,
@@ -620,7 +622,7 @@ pub(super) fn hardware_failure(end: &MissionEnd, out: &Path) -> Result<(), Failu
 /// its path, footprints and rocks, in the order of `policies`.
 fn write_planners_png(
     path: &Path,
-    file: &MissionFile,
+    cell_m: f64,
     seed: u64,
     policies: &[PolicyKind],
     runs: &[(PolicyKind, Outcome)],
@@ -628,19 +630,15 @@ fn write_planners_png(
     let Some((_, any)) = runs.first() else {
         return Ok(());
     };
-    let lab = MarsLab::new(file.sim.clone(), seed)?;
-    let camera = lab.model();
     let picture = MissionPicture {
-        arena_m: lab.arena_m(),
-        cell_m: file.mission.cell_size_m,
+        arena_m: any.arena_m,
+        cell_m,
         grid_width: any.log.belief.grid(),
         truth: any.truth.clone(),
-        belief: final_belief(&any.log),
+        belief: cell_beliefs(&any.log.belief),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
-        obstacles: obstacle_squares(lab.occupancy()),
-        path: Vec::new(),
-        footprints: Vec::new(),
-        rocks: Vec::new(),
+        obstacles: obstacle_squares(&any.occupancy),
+        track: Track::default(),
         title: format!("Mars Lab, seed {seed}, trial 0: each planner's path and final belief"),
     };
     let runs: Vec<PlannerRun> = policies
@@ -656,8 +654,8 @@ fn write_planners_png(
                     o.recognition,
                     o.log.rocks_known
                 ),
-                belief: final_belief(&o.log),
-                track: track_of(&camera, (o.start.x_m, o.start.y_m), &o.log),
+                belief: cell_beliefs(&o.log.belief),
+                track: track_of(&o.camera, (o.start.x_m, o.start.y_m), &o.log),
             }
         })
         .collect();
@@ -733,7 +731,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     }
     write_planners_png(
         &args.out.join("paths.png"),
-        &file,
+        file.mission.cell_size_m,
         args.seed,
         &policies,
         &first_trial,

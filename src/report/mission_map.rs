@@ -28,12 +28,8 @@ pub struct MissionPicture {
     pub type_names: [String; 3],
     /// Occupied cells of the a-priori map as squares (x, y, side), metres.
     pub obstacles: Vec<(f64, f64, f64)>,
-    /// The poses of the path, in order.
-    pub path: Vec<(f64, f64)>,
-    /// Sensor footprints: the four corners and whether the UV lamp was used.
-    pub footprints: Vec<([(f64, f64); 4], bool)>,
-    /// Registered rocks, world metres.
-    pub rocks: Vec<(f64, f64)>,
+    /// The mission's path, footprints and registered rocks.
+    pub track: Track,
     /// A title line.
     pub title: String,
 }
@@ -70,8 +66,8 @@ struct Panel<'a> {
     cells: Cells<'a>,
     actions: usize,
     rocks: bool,
-    /// The panel's own path, footprints and rocks (the picture's when `None`).
-    track: Option<&'a Track>,
+    /// The path, footprints and rocks the panel draws (the first `actions` of them).
+    track: &'a Track,
 }
 
 /// One mission's track: the poses of its path in order, its sensor footprints (the four
@@ -112,7 +108,7 @@ pub fn planners_png(
         cells: Cells::Truth,
         actions: 0,
         rocks: false,
-        track: Some(&none),
+        track: &none,
     }];
     for run in runs {
         panels.push(Panel {
@@ -120,7 +116,7 @@ pub fn planners_png(
             cells: Cells::Belief(&run.belief),
             actions: run.track.footprints.len(),
             rocks: true,
-            track: Some(&run.track),
+            track: &run.track,
         });
     }
     draw(path, picture, &panels)
@@ -141,7 +137,7 @@ pub struct BeliefSnapshot {
 
 /// Writes the mission picture to a PNG file: the true types and the final belief.
 pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<()> {
-    let actions = picture.footprints.len();
+    let actions = picture.track.footprints.len();
     draw(
         path,
         picture,
@@ -151,14 +147,14 @@ pub fn mission_map_png(path: &Path, picture: &MissionPicture) -> anyhow::Result<
                 cells: Cells::Truth,
                 actions,
                 rocks: true,
-                track: None,
+                track: &picture.track,
             },
             Panel {
                 caption: "final belief: most likely type, paler = less confident".into(),
                 cells: Cells::Belief(&picture.belief),
                 actions,
                 rocks: true,
-                track: None,
+                track: &picture.track,
             },
         ],
     )
@@ -175,9 +171,9 @@ pub fn timeline_png(
     let mut panels = vec![Panel {
         caption: "ground truth: location types".into(),
         cells: Cells::Truth,
-        actions: picture.footprints.len(),
+        actions: picture.track.footprints.len(),
         rocks: false,
-        track: None,
+        track: &picture.track,
     }];
     let n = snapshots.len();
     let mut picks: Vec<usize> = [0, n.saturating_sub(1) / 2, n.saturating_sub(1)]
@@ -187,7 +183,7 @@ pub fn timeline_png(
     picks.dedup();
     for &k in &picks {
         let s = &snapshots[k];
-        let total = picture.footprints.len();
+        let total = picture.track.footprints.len();
         let when = if k + 1 == n {
             format!("at the end, after {} actions", s.actions)
         } else {
@@ -199,9 +195,9 @@ pub fn timeline_png(
                 s.info_gain, s.recognition
             ),
             cells: Cells::Belief(&s.belief),
-            actions: s.actions.min(picture.footprints.len()),
+            actions: s.actions.min(picture.track.footprints.len()),
             rocks: k + 1 == n,
-            track: None,
+            track: &picture.track,
         });
     }
     draw(path, picture, &panels)
@@ -235,7 +231,7 @@ pub fn timeline_gif(
     let what = path.display().to_string();
     let size = picture_size(picture, 2);
     let uniform = vec![[1.0 / 3.0; 3]; picture.belief.len()];
-    let total = picture.footprints.len();
+    let total = picture.track.footprints.len();
     let start = BeliefSnapshot {
         actions: 0,
         belief: uniform,
@@ -253,6 +249,8 @@ pub fn timeline_gif(
     };
     let file = std::fs::File::create(path).with_context(|| format!("creating {what}"))?;
     let mut encoder = GifEncoder::new_with_speed(std::io::BufWriter::new(file), 30);
+    // One drawing buffer for every frame: each frame is drawn over the whole of it.
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
     encoder
         .set_repeat(Repeat::Infinite)
         .with_context(|| format!("writing {what}"))?;
@@ -271,17 +269,16 @@ pub fn timeline_gif(
                 cells: Cells::Truth,
                 actions: s.actions.min(total),
                 rocks: false,
-                track: None,
+                track: &picture.track,
             },
             Panel {
                 caption,
                 cells: Cells::Belief(&s.belief),
                 actions: s.actions.min(total),
                 rocks: k + 1 == frames.len(),
-                track: None,
+                track: &picture.track,
             },
         ];
-        let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
         {
             let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
             draw_on(&root, &what, picture, &panels)?;
@@ -383,11 +380,8 @@ where
             .with_context(|| format!("drawing {what}"))?;
         }
         // Footprints: green where a camera and a UV footprint coincide.
-        let (track_path, track_footprints, track_rocks) = match panel.track {
-            Some(t) => (&t.path, &t.footprints, &t.rocks),
-            None => (&picture.path, &picture.footprints, &picture.rocks),
-        };
-        let footprints = &track_footprints[..panel.actions.min(track_footprints.len())];
+        let track = panel.track;
+        let footprints = &track.footprints[..panel.actions.min(track.footprints.len())];
         for (k, (corners, uv)) in footprints.iter().enumerate() {
             let both = footprints.iter().enumerate().any(|(j, (c, u))| {
                 j != k && u != uv && (c[0].0 - corners[0].0).hypot(c[0].1 - corners[0].1) < 1e-3
@@ -405,12 +399,12 @@ where
                 .with_context(|| format!("drawing {what}"))?;
         }
         if panel.rocks {
-            for &(x, y) in track_rocks {
+            for &(x, y) in &track.rocks {
                 root.draw(&Circle::new(to_px(x, y), 3, RGBColor(230, 0, 200).filled()))
                     .with_context(|| format!("drawing {what}"))?;
             }
         }
-        let poses = &track_path[..(panel.actions + 1).min(track_path.len())];
+        let poses = &track.path[..(panel.actions + 1).min(track.path.len())];
         let pts: Vec<(i32, i32)> = poses.iter().map(|&(x, y)| to_px(x, y)).collect();
         root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
             .with_context(|| format!("drawing {what}"))?;
@@ -482,9 +476,11 @@ mod tests {
             belief: vec![[0.8, 0.1, 0.1]; 8],
             type_names: ["desert".into(), "volcanic".into(), "riverbed".into()],
             obstacles: vec![(3.0, 0.0, 0.5)],
-            path,
-            footprints,
-            rocks: vec![(1.0, 1.0)],
+            track: Track {
+                path,
+                footprints,
+                rocks: vec![(1.0, 1.0)],
+            },
             title: "test".into(),
         }
     }
