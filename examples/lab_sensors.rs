@@ -3,7 +3,8 @@
 //! footprint centre, over random free poses, and the blue-to-red thresholds that would misread
 //! the fewest of them (for `[mission.perception] uv_thresholds`).
 //!
-//! `cargo run --release --example lab_sensors -- [SEED] [POSES]`
+//! `cargo run --release --example lab_sensors -- [SEED] [POSES] [SIM.toml]` (the lab's keys of
+//! `simrover::SimConfig`; the embedded lab by default)
 
 #![allow(
     clippy::print_stdout,
@@ -20,7 +21,9 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let seed: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let poses: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(300);
-    let config = SimConfig::default();
+    let config: SimConfig = args.get(3).map_or_else(SimConfig::default, |path| {
+        toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    });
     let centre = config.camera.centre_x_m;
     let lab = MarsLab::new(config, seed).unwrap();
     let thresholds = PerceptionConfig::default().uv_thresholds;

@@ -318,7 +318,7 @@ fn damaged_logs_give_errors_and_never_panic() {
 
 /// A rosbag2-like recording of another rover: three frames of the simulated lab on
 /// `/cam/image_rect` with a calibrated `camera_info` beside them (600 px focal length at
-/// 640 x 480), and poses on `/pose`; no channel metadata. Returns the arena size.
+/// 800 x 600), and poses on `/pose`; no channel metadata. Returns the arena size.
 fn third_party_bag(path: &Path) -> (f64, f64) {
     use datasets::msgs::{
         schema_text, CameraInfoMsg, Header, ImageMsg, PoseStampedMsg, RosMsg, CAMERA_INFO, IMAGE,
@@ -370,10 +370,10 @@ fn third_party_bag(path: &Path) -> (f64, f64) {
                 width: frame.width,
                 distortion_model: "plumb_bob".into(),
                 d: vec![0.0; 5],
-                k: [600.0, 0.0, 320.0, 0.0, 600.0, 240.0, 0.0, 0.0, 1.0],
+                k: [600.0, 0.0, 400.0, 0.0, 600.0, 300.0, 0.0, 0.0, 1.0],
                 r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
                 p: [
-                    600.0, 0.0, 320.0, 0.0, 0.0, 600.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+                    600.0, 0.0, 400.0, 0.0, 0.0, 600.0, 300.0, 0.0, 0.0, 0.0, 1.0, 0.0,
                 ],
                 binning_x: 0,
                 binning_y: 0,
@@ -432,7 +432,7 @@ fn eval_takes_the_camera_from_flags_then_camera_info_then_the_log() {
     let (code, stdout, stderr) = eval(&["--camera-height-m", "0.3"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(
-        stdout.contains("camera: 640x480, 0.500 mm per pixel (camera_info)"),
+        stdout.contains("camera: 800x600, 0.500 mm per pixel (camera_info)"),
         "{stdout}"
     );
     let camera = &json(&out.join("eval.json"))["camera"];

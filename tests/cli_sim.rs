@@ -34,8 +34,8 @@ fn a_snapshot_writes_the_frame_its_mask_the_lab_and_the_truth() {
         stdout.contains("(6.000 m, 3.000 m, 0.400 rad), UV lamp on"),
         "{stdout}"
     );
-    assert_eq!(png_size(&out.join("frame.png")), (640, 480));
-    assert_eq!(png_size(&out.join("mask.png")), (640, 480));
+    assert_eq!(png_size(&out.join("frame.png")), (800, 600));
+    assert_eq!(png_size(&out.join("mask.png")), (800, 600));
     // 20 m x 7 m at 100 px/m, with a 64 px legend under it.
     assert_eq!(png_size(&out.join("lab.png")), (2000, 764));
     let truth: serde_json::Value =
@@ -44,7 +44,7 @@ fn a_snapshot_writes_the_frame_its_mask_the_lab_and_the_truth() {
     assert_eq!(truth["pose"]["x_m"], 6.0);
     let rocks = truth["rocks"].as_array().unwrap();
     assert!(
-        stdout.contains(&format!("frame 640x480: {} rocks", rocks.len())),
+        stdout.contains(&format!("frame 800x600: {} rocks", rocks.len())),
         "{stdout}"
     );
     for r in rocks {
@@ -116,8 +116,8 @@ fn a_labelled_set_of_the_lab_is_in_the_layout_perceive_eval_reads_and_perception
     assert!(stdout.contains("6 frames"), "{stdout}");
     for k in 0..6 {
         let name = format!("sim{k:03}");
-        assert_eq!(png_size(&out.join(format!("{name}.png"))), (640, 480));
-        assert_eq!(png_size(&out.join(format!("{name}.mask.png"))), (640, 480));
+        assert_eq!(png_size(&out.join(format!("{name}.png"))), (800, 600));
+        assert_eq!(png_size(&out.join(format!("{name}.mask.png"))), (800, 600));
         let rocks: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(out.join(format!("{name}.rocks.json"))).unwrap(),
         )

@@ -218,8 +218,13 @@ fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_e
         "{s}"
     );
     let steps = s["steps"].as_array().unwrap();
+    // The last three actions read UV (an image between refused readings resets the count), and
+    // every UV reading of the mission was refused.
     let uv: Vec<_> = steps.iter().filter(|x| x["sensor"] == "uv").collect();
-    assert_eq!(uv.len(), 3, "{s}");
+    assert!(
+        steps.len() >= 3 && steps[steps.len() - 3..].iter().all(|x| x["sensor"] == "uv"),
+        "{s}"
+    );
     for step in &uv {
         let note = step["note"].as_str().unwrap_or_default();
         assert!(

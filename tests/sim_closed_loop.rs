@@ -86,7 +86,7 @@ fn mission<R: Rover + ?Sized>(
         }
         match rover.capture() {
             Ok(frame) => {
-                assert_eq!(frame.data.len(), 640 * 480 * 3);
+                assert_eq!(frame.data.len(), 800 * 600 * 3);
                 frames += 1;
             }
             Err(HalError::Timeout { .. }) => faults += 1,

@@ -227,12 +227,13 @@ pub struct CameraModel {
 }
 
 impl Default for CameraModel {
-    /// The Continuum rover's arm camera: 640 x 480 pixels at 0.5 mm of ground per pixel (a
-    /// footprint 0.32 m across and 0.24 m long) centred 0.5 m ahead of the rover centre.
+    /// The Continuum rover's arm camera: 800 x 600 pixels at 0.5 mm of ground per pixel (a
+    /// footprint 0.40 m across and 0.30 m long) centred 0.5 m ahead of the rover centre
+    /// (`docs/decisions/0013-the-arm-cameras-footprint.md`).
     fn default() -> Self {
         Self {
-            width: 640,
-            height: 480,
+            width: 800,
+            height: 600,
             ground_sampling_m: 0.0005,
             centre_x_m: 0.5,
             centre_y_m: 0.0,
@@ -381,7 +382,7 @@ mod tests {
             f(&mut c);
             c.validate("ros2.camera").unwrap_err()
         };
-        assert!(bad(|c| c.width = 0).starts_with("ros2.camera: 0x480 pixels"));
+        assert!(bad(|c| c.width = 0).starts_with("ros2.camera: 0x600 pixels"));
         assert!(bad(|c| c.height = MAX_CAMERA_SIDE + 1).contains("between 1 and 4096"));
         assert!(bad(|c| c.ground_sampling_m = 0.0).starts_with("ros2.camera.ground_sampling_m: 0"));
         assert!(bad(|c| c.ground_sampling_m = f64::NAN).contains("ground_sampling_m"));

@@ -4,7 +4,7 @@
 //! model expects for it (100 sampled observations), the entropy the belief really lost, and the
 //! change of its recognition score. A camera model that matches perception makes the second and
 //! third agree (`docs/decisions/0012-the-camera-in-the-lab.md`). `MISSION=FILE` reads the
-//! `[mission]` table of a configuration file.
+//! `[mission]` and `[sim]` tables of a mission file.
 //!
 //! `cargo run --release -p marslab --example lab_gains -- [LABS] [TRIALS] [POLICY]`
 //! (`LABS` comma-separated, default `1,2,3,4`; 10 trials; `imcts`)
@@ -25,14 +25,17 @@ fn main() {
     let trials: usize = args.get(2).map_or(10, |s| s.parse().unwrap());
     let policy = args.get(3).map_or("imcts", |s| s.as_str());
     let kind = PolicyKind::parse(policy).unwrap();
-    let mission: MissionConfig = match std::env::var("MISSION") {
+    let (mission, sim): (MissionConfig, SimConfig) = match std::env::var("MISSION") {
         Ok(path) => {
             let v: toml::Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-            v.get("mission").unwrap().clone().try_into().unwrap()
+            let table = |key: &str| v.get(key).cloned();
+            (
+                table("mission").map_or_else(MissionConfig::default, |t| t.try_into().unwrap()),
+                table("sim").map_or_else(SimConfig::default, |t| t.try_into().unwrap()),
+            )
         }
-        Err(_) => MissionConfig::default(),
+        Err(_) => (MissionConfig::default(), SimConfig::default()),
     };
-    let sim = SimConfig::default();
     // per sensor: sum estimate, sum model-expected, sum realised, n
     let mut acc = [[0.0f64; 5]; 2];
     for &lab_seed in &labs {

@@ -6,7 +6,8 @@
 //! it is; a best `tau` below 1 would mean over-confident rock evidence).
 //!
 //! `cargo run --release -p marslab --example lab_rock_evidence -- [LABS] [FRAMES]`
-//! (`LABS` comma-separated, default `1,2,3`; 200 frames)
+//! (`LABS` comma-separated, default `1,2,3`; 200 frames). `MISSION=FILE` reads the `[mission]`
+//! and `[sim]` tables of a mission file.
 
 #![allow(clippy::print_stdout, clippy::unwrap_used, missing_docs)]
 use autonomy::mission::{perceive_frame, MissionConfig, RockRegistry};
@@ -22,11 +23,22 @@ fn main() {
         s.split(',').map(|x| x.parse().unwrap()).collect()
     });
     let frames: usize = args.get(2).map_or(200, |s| s.parse().unwrap());
-    let mission = MissionConfig::default();
-    let sim = SimConfig::default();
+    let (mission, sim): (MissionConfig, SimConfig) = match std::env::var("MISSION") {
+        Ok(path) => {
+            let v: toml::Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+            let table = |key: &str| v.get(key).cloned();
+            (
+                table("mission").map_or_else(MissionConfig::default, |t| t.try_into().unwrap()),
+                table("sim").map_or_else(SimConfig::default, |t| t.try_into().unwrap()),
+            )
+        }
+        Err(_) => (MissionConfig::default(), SimConfig::default()),
+    };
     // (rock message relative to prior, true type)
     let mut samples: Vec<([f64; 3], usize)> = Vec::new();
     let mut frame_msgs: Vec<([f64; 3], usize)> = Vec::new();
+    // observed level counts per true type, feature and level
+    let mut levels = [[[0usize; 3]; 3]; 3];
     for &lab_seed in &labs {
         let LabMission {
             lab, setup, truth, ..
@@ -64,6 +76,9 @@ fn main() {
             for r in &rocks {
                 let cell = r.cell.index();
                 let Some(t) = truth[cell] else { continue };
+                for (k, z) in r.z.iter().take(3).enumerate() {
+                    levels[t][k][usize::from(*z)] += 1;
+                }
                 let mut b = setup.setting.prior_belief();
                 let before = *b.probabilities(cell);
                 b.update(
@@ -111,4 +126,19 @@ fn main() {
         conf[*t][k] += 1;
     }
     println!("rock argmax by true type: {conf:?}");
+    println!(
+        "observed levels (circularity, size, colour; low/medium/high) by true type: {levels:?}"
+    );
+    for t in 0..3 {
+        let of_type: Vec<_> = frame_msgs
+            .iter()
+            .filter(|(_, x)| *x == t)
+            .copied()
+            .collect();
+        let (ls, p) = score(&of_type, 1.0);
+        println!(
+            "true type {t}: {} frames, per frame log-score {ls:.4}, P(true) {p:.4}",
+            of_type.len()
+        );
+    }
 }

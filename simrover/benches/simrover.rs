@@ -55,9 +55,9 @@ fn rendering(c: &mut Criterion) {
     let mut group = c.benchmark_group("render");
     group.throughput(Throughput::Elements(1));
     let mut lab = MarsLab::new(SimConfig::default(), 3).unwrap();
-    group.bench_function("capture_640x480", |b| b.iter(|| lab.capture().unwrap()));
+    group.bench_function("capture_800x600", |b| b.iter(|| lab.capture().unwrap()));
     lab.set_uv(true).unwrap();
-    group.bench_function("capture_640x480_uv", |b| b.iter(|| lab.capture().unwrap()));
+    group.bench_function("capture_800x600_uv", |b| b.iter(|| lab.capture().unwrap()));
     group.finish();
 }
 

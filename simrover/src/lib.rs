@@ -5,8 +5,8 @@
 //! [`MarsLab::new`] lays out a 20 m x 7 m arena (walls, support structures, large rocks as
 //! rapier2d colliders; desert, volcanic and riverbed regions; UV powder patches; about 5,600
 //! rocks a few centimetres across on a 2 cm grid) from a [`SimConfig`] and a seed, and is a
-//! `hal::Rover`. The arm camera sees 640 x 480 pixels at 0.5 mm per pixel, a 0.32 m (left-right) x
-//! 0.24 m (forward) patch centred 0.5 m ahead of the rover centre. Ground truth for evaluation:
+//! `hal::Rover`. The arm camera sees 800 x 600 pixels at 0.5 mm per pixel, a 0.40 m (left-right) x
+//! 0.30 m (forward) patch centred 0.5 m ahead of the rover centre. Ground truth for evaluation:
 //! [`MarsLab::true_pose`], [`MarsLab::collisions`], [`MarsLab::rocks`],
 //! [`MarsLab::location_grid`], [`MarsLab::powder_at`], [`MarsLab::occupancy`] (the a-priori map
 //! the robot is given) and [`MarsLab::last_frame_truth`] per frame. `continuum sim snapshot`

@@ -25,12 +25,12 @@ fn blue_to_red(frame: &Frame) -> f64 {
 }
 
 #[test]
-fn the_camera_model_is_a_32_by_24_cm_patch_half_a_metre_ahead() {
+fn the_camera_model_is_a_40_by_30_cm_patch_half_a_metre_ahead() {
     let lab = lab(1);
     let cam = lab.model();
-    assert_eq!((cam.width, cam.height), (640, 480));
+    assert_eq!((cam.width, cam.height), (800, 600));
     let (along_x, along_y) = cam.footprint_m();
-    assert!((along_x - 0.24).abs() < 1e-12 && (along_y - 0.32).abs() < 1e-12);
+    assert!((along_x - 0.30).abs() < 1e-12 && (along_y - 0.40).abs() < 1e-12);
     assert_eq!((cam.centre_x_m, cam.centre_y_m), (0.5, 0.0));
 }
 
@@ -41,8 +41,8 @@ fn rock_masks_match_the_rocks_area_and_position() {
     for k in 0..40 {
         let pose = pose_over(2.0 + 0.4 * f64::from(k), 1.0 + 0.12 * f64::from(k % 40));
         let (frame, truth) = lab.render_view(pose, false).unwrap();
-        assert_eq!(frame.data.len(), 640 * 480 * 3);
-        assert_eq!(truth.labels.len(), 640 * 480);
+        assert_eq!(frame.data.len(), 800 * 600 * 3);
+        assert_eq!(truth.labels.len(), 800 * 600);
         let cam = lab.model();
         for seen in truth.rocks.iter().filter(|r| r.whole) {
             let rock = lab.rock(seen.id).unwrap();
@@ -92,9 +92,9 @@ fn rocks_cast_shadows_away_from_the_light_and_look_like_the_ground() {
             let r_px = rock.radius_m / 0.0005 * 1.6;
             let (mut sx, mut sy, mut ns) = (0.0, 0.0, 0);
             let (mut rl, mut nr) = (0.0, 0);
-            for v in (cv - r_px).max(0.0) as u32..(cv + r_px).min(479.0) as u32 {
-                for u in (cu - r_px).max(0.0) as u32..(cu + r_px).min(639.0) as u32 {
-                    let i = v as usize * 640 + u as usize;
+            for v in (cv - r_px).max(0.0) as u32..(cv + r_px).min(599.0) as u32 {
+                for u in (cu - r_px).max(0.0) as u32..(cu + r_px).min(799.0) as u32 {
+                    let i = v as usize * 800 + u as usize;
                     if truth.shadow[i] {
                         let (x, y) =
                             cam.pixel_to_world(pose, f64::from(u) + 0.5, f64::from(v) + 0.5);
@@ -140,8 +140,8 @@ fn frames_vary_in_lighting_and_noise_but_not_in_content() {
     // Noise: neighbouring bare-ground pixels of one frame differ by about sqrt(2) * 3 DN plus
     // texture.
     let (mut d2, mut n) = (0.0, 0);
-    for i in (0..640 * 480 - 1).step_by(7) {
-        if truth.labels[i] == 0 && truth.labels[i + 1] == 0 && (i + 1) % 640 != 0 {
+    for i in (0..800 * 600 - 1).step_by(7) {
+        if truth.labels[i] == 0 && truth.labels[i + 1] == 0 && (i + 1) % 800 != 0 {
             let d = f64::from(b.data[i * 3 + 1]) - f64::from(b.data[(i + 1) * 3 + 1]);
             d2 += d * d;
             n += 1;
@@ -249,5 +249,5 @@ fn capture_follows_the_lamp_and_records_its_ground_truth() {
     let f = truth.location_fractions();
     assert!((f.iter().sum::<f64>() - 1.0).abs() < 1e-9);
     let mask = truth.mask_image();
-    assert_eq!(mask.dimensions(), (640, 480));
+    assert_eq!(mask.dimensions(), (800, 600));
 }

@@ -110,13 +110,13 @@ fn the_camera_table_holds_the_hal_camera_model_and_the_noise_under_the_same_keys
     // A key left out keeps its default, in either part of the table.
     let config = SimConfig::from_toml_str("[camera]\ncentre_x_m = 0.7\n", "cam.toml").unwrap();
     assert_eq!(config.camera.centre_x_m, 0.7);
-    assert_eq!(config.camera.width, 640);
+    assert_eq!(config.camera.width, 800);
     assert_eq!(config.camera.noise_std, 3.0);
     // The table is written as it is read: geometry and noise side by side.
     let text = SimConfig::default().to_toml_string().unwrap();
     assert!(
         text.contains(
-            "[camera]\nwidth = 640\nheight = 480\nground_sampling_m = 0.0005\ncentre_x_m = 0.5\n\
+            "[camera]\nwidth = 800\nheight = 600\nground_sampling_m = 0.0005\ncentre_x_m = 0.5\n\
              centre_y_m = 0.0\nnoise_std = 3.0\n"
         ),
         "{text}"

@@ -44,10 +44,10 @@ proptest! {
         LAB.with(|lab| {
             let lab = lab.borrow();
             let (frame, truth) = lab.render_view(Pose2::new(x, y, theta), uv).unwrap();
-            prop_assert_eq!(frame.data.len(), 640 * 480 * 3);
-            prop_assert_eq!(truth.labels.len(), 640 * 480);
+            prop_assert_eq!(frame.data.len(), 800 * 600 * 3);
+            prop_assert_eq!(truth.labels.len(), 800 * 600);
             let counted: usize = truth.location_pixels.iter().sum();
-            prop_assert!(counted <= 640 * 480);
+            prop_assert!(counted <= 800 * 600);
             Ok(())
         })?;
     }

@@ -18,9 +18,9 @@ use perception::{
 use super::values::{count, gsd_mm, MAX_RUNS};
 use super::{Failure, InputError as _, RuntimeError as _};
 
-/// Ground sampling distance of the arm camera by default, millimetres per pixel: a 640-pixel-wide
-/// camera with a 44-degree horizontal field of view about 40 cm above the ground sees a
-/// footprint of 32 x 24 cm (the simulated Mars Lab's camera).
+/// Ground sampling distance of the arm camera by default, millimetres per pixel: an 800-pixel-wide
+/// camera with a 53-degree horizontal field of view about 40 cm above the ground sees a
+/// footprint of 40 x 30 cm (the simulated Mars Lab's camera).
 const DEFAULT_GSD_MM: f64 = 0.5;
 
 /// `continuum perceive IMAGE [...]` or `continuum perceive eval DIR [...]`.

@@ -11,7 +11,8 @@ use planning::{ImctsConfig, MctsConfig};
 /// planner's and the belief's camera model. The defaults are the figures of the simulated lab
 /// with the built-in learned rock classifier, on a lab it was not trained on
 /// (`continuum sim labelled-set --frames 80 --seed 11`; `docs/decisions/0009-mars-lab-scales.md`,
-/// `docs/decisions/0010-learned-rock-classifier.md`).
+/// `docs/decisions/0010-learned-rock-classifier.md`, and for the 800 x 600 camera
+/// `docs/decisions/0013-the-arm-cameras-footprint.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CameraModelConfig {
@@ -28,22 +29,22 @@ pub struct CameraModelConfig {
 impl Default for CameraModelConfig {
     fn default() -> Self {
         Self {
-            detected_rocks_per_frame: Some(2.66),
+            detected_rocks_per_frame: Some(4.38),
             confusion: Some([
                 [
-                    [0.845, 0.155, 0.000],
-                    [0.158, 0.776, 0.066],
-                    [0.045, 0.258, 0.697],
+                    [0.870, 0.130, 0.000],
+                    [0.189, 0.732, 0.079],
+                    [0.026, 0.207, 0.767],
                 ],
                 [
-                    [0.988, 0.012, 0.000],
-                    [0.159, 0.826, 0.014],
-                    [0.000, 0.111, 0.889],
+                    [0.950, 0.050, 0.000],
+                    [0.130, 0.861, 0.009],
+                    [0.000, 0.090, 0.910],
                 ],
                 [
-                    [0.982, 0.018, 0.000],
-                    [0.200, 0.680, 0.120],
-                    [0.000, 0.147, 0.853],
+                    [0.990, 0.010, 0.000],
+                    [0.168, 0.736, 0.096],
+                    [0.000, 0.132, 0.868],
                 ],
             ]),
         }

@@ -328,8 +328,8 @@ mod tests {
         assert_eq!(
             ros2.camera,
             CameraModel {
-                width: 640,
-                height: 480,
+                width: 800,
+                height: 600,
                 ground_sampling_m: 0.0005,
                 centre_x_m: 0.5,
                 centre_y_m: 0.0,
