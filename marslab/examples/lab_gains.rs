@@ -10,11 +10,11 @@
 //! (`LABS` comma-separated, default `1,2,3,4`; 10 trials; `imcts`)
 
 #![allow(clippy::print_stdout, clippy::unwrap_used, missing_docs)]
-use autonomy::mission::{run_mission_observed, MissionConfig};
+mod support;
+use autonomy::mission::run_mission_observed;
 use marslab::{trial_seed, LabMission};
 use planning::{derive_seed, GainModel, InfoDomain, PlanRng};
 use rand::SeedableRng;
-use simrover::SimConfig;
 use studies::mars::{MarsDomain, MarsPolicy, PolicyKind, Sensor};
 
 fn main() {
@@ -25,17 +25,7 @@ fn main() {
     let trials: usize = args.get(2).map_or(10, |s| s.parse().unwrap());
     let policy = args.get(3).map_or("imcts", |s| s.as_str());
     let kind = PolicyKind::parse(policy).unwrap();
-    let (mission, sim): (MissionConfig, SimConfig) = match std::env::var("MISSION") {
-        Ok(path) => {
-            let v: toml::Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-            let table = |key: &str| v.get(key).cloned();
-            (
-                table("mission").map_or_else(MissionConfig::default, |t| t.try_into().unwrap()),
-                table("sim").map_or_else(SimConfig::default, |t| t.try_into().unwrap()),
-            )
-        }
-        Err(_) => (MissionConfig::default(), SimConfig::default()),
-    };
+    let (mission, sim) = support::mission_and_lab();
     // per sensor: sum estimate, sum model-expected, sum realised, n
     let mut acc = [[0.0f64; 5]; 2];
     for &lab_seed in &labs {

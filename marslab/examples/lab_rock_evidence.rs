@@ -10,11 +10,11 @@
 //! and `[sim]` tables of a mission file.
 
 #![allow(clippy::print_stdout, clippy::unwrap_used, missing_docs)]
-use autonomy::mission::{perceive_frame, MissionConfig, RockRegistry};
+mod support;
+use autonomy::mission::{perceive_frame, RockRegistry};
 use marslab::{trial_seed, LabMission};
 use planning::PlanRng;
 use rand::SeedableRng;
-use simrover::SimConfig;
 use studies::mars::{MarsObservation, Sensor};
 
 fn main() {
@@ -23,17 +23,7 @@ fn main() {
         s.split(',').map(|x| x.parse().unwrap()).collect()
     });
     let frames: usize = args.get(2).map_or(200, |s| s.parse().unwrap());
-    let (mission, sim): (MissionConfig, SimConfig) = match std::env::var("MISSION") {
-        Ok(path) => {
-            let v: toml::Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-            let table = |key: &str| v.get(key).cloned();
-            (
-                table("mission").map_or_else(MissionConfig::default, |t| t.try_into().unwrap()),
-                table("sim").map_or_else(SimConfig::default, |t| t.try_into().unwrap()),
-            )
-        }
-        Err(_) => (MissionConfig::default(), SimConfig::default()),
-    };
+    let (mission, sim) = support::mission_and_lab();
     // (rock message relative to prior, true type)
     let mut samples: Vec<([f64; 3], usize)> = Vec::new();
     let mut frame_msgs: Vec<([f64; 3], usize)> = Vec::new();
