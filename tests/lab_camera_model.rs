@@ -22,17 +22,17 @@ fn the_default_camera_model_expects_the_whole_rocks_the_default_camera_delivers(
     let LabMission { lab, setup, .. } =
         LabMission::prepare(&mission, &SimConfig::default(), 4, trial_seed(4, 0)).unwrap();
     let mut rng = PlanRng::seed_from_u64(4);
-    let (mut frames, mut whole) = (0usize, 0usize);
-    while frames < 24 {
+    let frames = 24;
+    let mut whole = 0;
+    for _ in 0..frames {
         let pose = lab
             .sample_free_pose(&mut rng, setup.safety.clearance_m)
             .unwrap();
         let (frame, _) = lab.render_view(pose, false).unwrap();
         let seg = setup.segmenter.detect(&frame, &setup.camera).unwrap();
         whole += seg.rocks.iter().filter(|r| !r.touches_border).count();
-        frames += 1;
     }
-    let measured = whole as f64 / frames as f64;
+    let measured = whole as f64 / f64::from(frames);
     assert!(
         (measured - expected).abs() <= 0.25 * expected,
         "{measured:.2} whole rocks per frame over {frames} frames of lab 4, the camera model \

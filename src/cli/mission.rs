@@ -138,6 +138,22 @@ struct Outcome {
     camera: hal::CameraModel,
 }
 
+impl Outcome {
+    /// What the mission's pictures are drawn from, on location cells of `cell_m`.
+    fn picture_parts(&self, cell_m: f64) -> PictureParts<'_> {
+        PictureParts {
+            occupancy: &self.occupancy,
+            arena_m: self.arena_m,
+            cell_m,
+            camera: &self.camera,
+            start: (self.start.x_m, self.start.y_m),
+            log: &self.log,
+            truth: &self.truth,
+            history: &self.history,
+        }
+    }
+}
+
 /// Actions of a mission with the camera and with the UV lamp.
 fn sensor_counts(log: &MissionLog) -> (usize, usize) {
     let cameras = log
@@ -409,24 +425,27 @@ fn obstacle_squares(occ: &hal::OccupancyGrid) -> Vec<(f64, f64, f64)> {
     obstacles
 }
 
-/// A mission's path from `start`, its footprints seen through `camera`, and its rocks.
-fn track_of(camera: &hal::CameraModel, start: (f64, f64), log: &MissionLog) -> Track {
-    let mut path = vec![start];
-    path.extend(
-        log.steps
-            .iter()
-            .map(|s| (s.observed_from.x_m, s.observed_from.y_m)),
-    );
-    let footprints = sensor_footprints(
-        camera,
-        log.steps
-            .iter()
-            .map(|s| (s.observed_from, s.action.sensor == Sensor::Uv)),
-    );
-    Track {
-        path,
-        footprints,
-        rocks: log.rock_positions.clone(),
+impl PictureParts<'_> {
+    /// The mission's path from its start, its footprints seen through its camera, and its rocks.
+    fn track(&self) -> Track {
+        let steps = &self.log.steps;
+        let mut path = vec![self.start];
+        path.extend(
+            steps
+                .iter()
+                .map(|s| (s.observed_from.x_m, s.observed_from.y_m)),
+        );
+        let footprints = sensor_footprints(
+            self.camera,
+            steps
+                .iter()
+                .map(|s| (s.observed_from, s.action.sensor == Sensor::Uv)),
+        );
+        Track {
+            path,
+            footprints,
+            rocks: self.log.rock_positions.clone(),
+        }
     }
 }
 
@@ -436,15 +455,10 @@ pub(super) fn cell_beliefs(belief: &MarsBelief) -> Vec<[f64; 3]> {
     (0..cells).map(|i| *belief.probabilities(i)).collect()
 }
 
-/// Writes `report.png`, `timeline.png` and `timeline.gif` into `out`.
-pub(super) fn write_pictures(
-    out: &Path,
-    parts: &PictureParts<'_>,
-    title: String,
-) -> anyhow::Result<()> {
+/// The mission's picture: the site, the truth, the final belief and the mission's track.
+fn mission_picture(parts: &PictureParts<'_>, title: String) -> MissionPicture {
     let log = parts.log;
-    let track = track_of(parts.camera, parts.start, log);
-    let picture = MissionPicture {
+    MissionPicture {
         arena_m: parts.arena_m,
         cell_m: parts.cell_m,
         grid_width: log.belief.grid(),
@@ -452,9 +466,18 @@ pub(super) fn write_pictures(
         belief: cell_beliefs(&log.belief),
         type_names: LocationType::ALL.map(|t| t.name().to_string()),
         obstacles: obstacle_squares(parts.occupancy),
-        track,
+        track: parts.track(),
         title,
-    };
+    }
+}
+
+/// Writes `report.png`, `timeline.png` and `timeline.gif` into `out`.
+pub(super) fn write_pictures(
+    out: &Path,
+    parts: &PictureParts<'_>,
+    title: String,
+) -> anyhow::Result<()> {
+    let picture = mission_picture(parts, title);
     mission_map_png(&out.join("report.png"), &picture)?;
     timeline_png(&out.join("timeline.png"), &picture, parts.history)?;
     timeline_gif(&out.join("timeline.gif"), &picture, parts.history)?;
@@ -530,16 +553,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     std::fs::write(&summary_path, serde_json::to_string_pretty(&doc).runtime()?)
         .with_context(|| format!("writing {}", summary_path.display()))
         .runtime()?;
-    let parts = PictureParts {
-        occupancy: &outcome.occupancy,
-        arena_m: outcome.arena_m,
-        cell_m: file.mission.cell_size_m,
-        camera: &outcome.camera,
-        start: (outcome.start.x_m, outcome.start.y_m),
-        log,
-        truth: &outcome.truth,
-        history: &outcome.history,
-    };
+    let parts = outcome.picture_parts(file.mission.cell_size_m);
     let title = picture_title(policy, args.seed, log, &outcome.truth);
     write_pictures(&args.out, &parts, title).runtime()?;
     let mut out = std::io::stdout().lock();
@@ -630,17 +644,11 @@ fn write_planners_png(
     let Some((_, any)) = runs.first() else {
         return Ok(());
     };
-    let picture = MissionPicture {
-        arena_m: any.arena_m,
-        cell_m,
-        grid_width: any.log.belief.grid(),
-        truth: any.truth.clone(),
-        belief: cell_beliefs(&any.log.belief),
-        type_names: LocationType::ALL.map(|t| t.name().to_string()),
-        obstacles: obstacle_squares(&any.occupancy),
-        track: Track::default(),
-        title: format!("Mars Lab, seed {seed}, trial 0: each planner's path and final belief"),
-    };
+    // The lab as any of the runs saw it; `planners_png` draws each run's own track.
+    let picture = mission_picture(
+        &any.picture_parts(cell_m),
+        format!("Mars Lab, seed {seed}, trial 0: each planner's path and final belief"),
+    );
     let runs: Vec<PlannerRun> = policies
         .iter()
         .filter_map(|p| runs.iter().find(|(q, _)| q == p))
@@ -655,7 +663,7 @@ fn write_planners_png(
                     o.log.rocks_known
                 ),
                 belief: cell_beliefs(&o.log.belief),
-                track: track_of(&o.camera, (o.start.x_m, o.start.y_m), &o.log),
+                track: o.picture_parts(cell_m).track(),
             }
         })
         .collect();

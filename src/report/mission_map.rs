@@ -546,7 +546,6 @@ mod tests {
             .into_frames()
             .count();
         assert_eq!(count, MAX_GIF_FRAMES);
-        std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("timeline.gif");
         let snapshots: Vec<BeliefSnapshot> = (1..=5)
             .map(|k| snapshot(k, 0.35 + 0.1 * k as f64))
