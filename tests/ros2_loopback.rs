@@ -289,7 +289,9 @@ fn ros_domain_id_is_honoured_when_the_flag_and_the_file_are_silent() {
 #[test]
 fn rocks_are_registered_through_the_rovers_own_camera_not_the_simulated_one() {
     let dir = temp_dir("camera");
-    let domain = (110 + std::process::id() % 50).to_string();
+    // Its own range of domains: the lamp-service test, which may run at the same time, has
+    // 110 to 159.
+    let domain = (160 + std::process::id() % 50).to_string();
     let bridge_file = dir.join("bridge.toml");
     std::fs::write(
         &bridge_file,
