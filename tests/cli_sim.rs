@@ -125,6 +125,9 @@ fn a_labelled_set_of_the_lab_is_in_the_layout_perceive_eval_reads_and_perception
         for rock in rocks["rocks"].as_array().unwrap() {
             assert!(rock["label"].as_u64().unwrap() >= 1, "{rock}");
             assert!(rock["area_m2"].as_f64().unwrap() > 0.0, "{rock}");
+            // Every rock in view is labelled, the ones the border cuts too, with its centre.
+            assert!(rock["whole"].is_boolean(), "{rock}");
+            assert_eq!(rock["centre_px"].as_array().unwrap().len(), 2, "{rock}");
         }
     }
     // The same seed writes the same set.
@@ -161,6 +164,16 @@ fn a_labelled_set_of_the_lab_is_in_the_layout_perceive_eval_reads_and_perception
         doc["recall"].as_f64().unwrap(),
     );
     assert!(iou > 0.5 && recall > 0.7, "IoU {iou}, recall {recall}");
+    // The rates at which rocks centred in the frame are registered: most at every size, but
+    // not all (the border cuts some).
+    let size: Vec<f64> = doc["camera"]["detection"][1]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_f64().unwrap())
+        .collect();
+    assert!(size.iter().all(|r| *r > 0.3 && *r <= 1.0), "{size:?}");
+    assert!(size.iter().any(|r| *r < 1.0), "{size:?}");
     let (code, _, stderr) = continuum(&["sim", "labelled-set", "--frames", "0", "--out", out_s]);
     assert_eq!(code, 2);
     assert!(stderr.contains("--frames"), "{stderr}");

@@ -7,7 +7,8 @@
 //!
 //! `cargo run --release -p marslab --example lab_rock_evidence -- [LABS] [FRAMES]`
 //! (`LABS` comma-separated, default `1,2,3`; 200 frames). `MISSION=FILE` reads the `[mission]`
-//! and `[sim]` tables of a mission file.
+//! and `[sim]` tables of a mission file. It also prints the true level shares of every rock of
+//! the labs per location type, to set beside what the network expects.
 
 #![allow(clippy::print_stdout, clippy::unwrap_used, missing_docs)]
 mod support;
@@ -29,10 +30,17 @@ fn main() {
     let mut frame_msgs: Vec<([f64; 3], usize)> = Vec::new();
     // observed level counts per true type, feature and level
     let mut levels = [[[0usize; 3]; 3]; 3];
+    // true level counts of every rock of the labs, per type, feature and level
+    let mut true_levels = [[[0usize; 3]; 3]; 3];
     for &lab_seed in &labs {
         let LabMission {
             lab, setup, truth, ..
         } = LabMission::prepare(&mission, &sim, lab_seed, trial_seed(lab_seed, 0)).unwrap();
+        for rock in lab.rocks() {
+            for (k, level) in rock.levels.as_array().iter().enumerate() {
+                true_levels[rock.location.index()][k][level.index()] += 1;
+            }
+        }
         let mut rng = PlanRng::seed_from_u64(lab_seed);
         let mut n = 0;
         while n < frames {
@@ -119,6 +127,16 @@ fn main() {
     println!(
         "observed levels (circularity, size, colour; low/medium/high) by true type: {levels:?}"
     );
+    for (t, counts) in true_levels.iter().enumerate() {
+        let n: usize = counts[0].iter().sum();
+        let share = |k: usize| counts[k].map(|c| format!("{:.3}", c as f64 / n.max(1) as f64));
+        println!(
+            "true levels of the labs' {n} rocks of type {t} (circularity, size, colour; low/medium/high): {:?} {:?} {:?}",
+            share(0),
+            share(1),
+            share(2)
+        );
+    }
     for t in 0..3 {
         let of_type: Vec<_> = frame_msgs
             .iter()

@@ -156,6 +156,16 @@ pub struct LabelledRock {
     pub area_m2: f64,
     /// Brightness (Rec. 601 luma of the albedo).
     pub colour: f64,
+    /// Whether the rock lies wholly inside the frame (absent: it does). A rock cut by the
+    /// border keeps its true features here, but is measured on its mask, as a detection of it
+    /// would be.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub whole: Option<bool>,
+    /// The rock's true centre in image coordinates, even where the frame cuts it (absent:
+    /// unknown). With it, [`CameraConfusion::detection`] can count which rocks whose centre
+    /// the frame shows a mission registers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_px: Option<[f64; 2]>,
 }
 
 /// A true rock of a labelled frame.
@@ -174,6 +184,10 @@ pub struct TruthRock {
     /// True when its features come from the set's labels, false when they were measured on
     /// the true mask.
     pub labelled: bool,
+    /// The discretised true features from the labels, whole or cut, at the network's levels.
+    pub true_levels: Option<FeatureLevels>,
+    /// Whether the labels put its true centre inside the frame (`None`: they give no centre).
+    pub centre_in_frame: Option<bool>,
 }
 
 /// The true rocks of a mask of a segmented frame (one byte per pixel, 0 for ground), with the
@@ -205,8 +219,16 @@ pub fn truth_rocks(
         for rock in rocks {
             // True features are cut at the network's levels; features measured on the true
             // mask share the detections' measurement and so their thresholds.
+            let true_levels = given.map(|g| {
+                RockFeatures {
+                    circularity: g.circularity,
+                    area_m2: g.area_m2,
+                    colour: g.colour,
+                }
+                .levels(&FeatureThresholds::default())
+            });
             let (features, levels, labelled) = match given {
-                Some(g) => {
+                Some(g) if g.whole != Some(false) => {
                     let f = RockFeatures {
                         circularity: g.circularity,
                         area_m2: g.area_m2,
@@ -214,8 +236,12 @@ pub fn truth_rocks(
                     };
                     (f, f.levels(&FeatureThresholds::default()), true)
                 }
-                None => (rock.features, rock.features.levels(thresholds), false),
+                _ => (rock.features, rock.features.levels(thresholds), false),
             };
+            let centre_in_frame = given.and_then(|g| g.centre_px).map(|[u, v]| {
+                (0.0..f64::from(frame.width)).contains(&u)
+                    && (0.0..f64::from(frame.height)).contains(&v)
+            });
             out.push(TruthRock {
                 label: value,
                 centroid_px: rock.centroid_px,
@@ -223,6 +249,8 @@ pub fn truth_rocks(
                 levels,
                 features,
                 labelled,
+                true_levels,
+                centre_in_frame,
             });
         }
     }
@@ -266,6 +294,10 @@ pub struct ImageScore {
     /// As `feature_confusion`, over the matched pairs whose detected rock is whole.
     #[serde(default)]
     pub whole_feature_confusion: [[[usize; 3]; 3]; 3],
+    /// Per feature and true level, `[rocks whose true centre is in the frame, of those the
+    /// ones matched to a whole detection]`; zero where the labels give no centres.
+    #[serde(default)]
+    pub whole_detection: [[[usize; 2]; 3]; 3],
     /// The raw features of each matched pair whose detected rock is whole and whose true rock
     /// is labelled, true and measured: what [`fit_thresholds`] calibrates the camera's level
     /// thresholds on.
@@ -333,6 +365,8 @@ pub fn score_frame(
     }
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut truth_used = vec![false; truth.len()];
+    // Whether each true rock was matched to a detection wholly inside the frame.
+    let mut truth_whole = vec![false; truth.len()];
     let mut det_used = vec![false; seg.rocks.len()];
     let mut matched = 0;
     let mut agreements = [0usize; 3];
@@ -348,6 +382,7 @@ pub fn score_frame(
         matched += 1;
         let (t, d) = (truth[ti].levels.as_array(), seg.rocks[di].levels.as_array());
         let whole = !seg.rocks[di].touches_border;
+        truth_whole[ti] = whole;
         // Only labelled truth calibrates: features measured on the mask share the detections'
         // bias.
         if whole && truth[ti].labelled {
@@ -364,6 +399,23 @@ pub fn score_frame(
             }
         }
     }
+    // Per label (a rock the frame cuts may show as several pieces): centred in the frame, and
+    // registered if any piece matched a whole detection.
+    let mut by_label: std::collections::BTreeMap<u8, (FeatureLevels, bool)> =
+        std::collections::BTreeMap::new();
+    for (t, &whole) in truth.iter().zip(&truth_whole) {
+        if let (Some(levels), Some(true)) = (t.true_levels, t.centre_in_frame) {
+            by_label.entry(t.label).or_insert((levels, false)).1 |= whole;
+        }
+    }
+    let mut whole_detection = [[[0usize; 2]; 3]; 3];
+    for (levels, registered) in by_label.values() {
+        for (f, level) in levels.as_array().iter().enumerate() {
+            let cell = &mut whole_detection[f][level.index()];
+            cell[0] += 1;
+            cell[1] += usize::from(*registered);
+        }
+    }
     Ok(ImageScore {
         name: name.to_string(),
         intersection_px: intersection,
@@ -375,6 +427,7 @@ pub fn score_frame(
         feature_confusion: confusion,
         whole_rocks: seg.rocks.iter().filter(|r| !r.touches_border).count(),
         whole_feature_confusion: whole_confusion,
+        whole_detection,
         whole_pairs,
         detect_ms,
     })
@@ -469,6 +522,15 @@ pub struct CameraConfusion {
     pub support: [[usize; 3]; 3],
     /// Mean whole rocks detected per frame (true and false detections alike).
     pub detected_rocks_per_frame: f64,
+    /// Per feature, `P(registered | true level)`: of the labelled rocks whose true centre is in
+    /// the frame, the share matched to a whole detection, `[feature][true]`. A large rock is
+    /// cut by the border more often than a small one, so the rocks a mission registers are not
+    /// a fair sample of the ground's. `None` when the labels give no centres.
+    #[serde(default)]
+    pub detection: Option<[[f64; 3]; 3]>,
+    /// Labelled rocks centred in the frame behind each of `detection`'s rates.
+    #[serde(default)]
+    pub detection_support: [[usize; 3]; 3],
 }
 
 /// The scores of a labelled set.
@@ -697,10 +759,30 @@ fn camera_confusion(images: &[ImageScore]) -> CameraConfusion {
         }
     }
     let whole: usize = images.iter().map(|s| s.whole_rocks).sum();
+    let mut centred = [[[0usize; 2]; 3]; 3];
+    for s in images {
+        for (f, feature) in s.whole_detection.iter().enumerate() {
+            for (t, [n, k]) in feature.iter().enumerate() {
+                centred[f][t][0] += n;
+                centred[f][t][1] += k;
+            }
+        }
+    }
+    let detection_support = centred.map(|feature| feature.map(|[n, _]| n));
+    let any_centred = detection_support.iter().flatten().any(|&n| n > 0);
+    // A level without rocks takes its feature's pooled rate.
+    let detection = any_centred.then(|| {
+        centred.map(|feature| {
+            let (n, k) = feature.iter().fold((0, 0), |(n, k), [a, b]| (n + a, k + b));
+            feature.map(|[a, b]| if a > 0 { ratio(b, a) } else { ratio(k, n) })
+        })
+    });
     CameraConfusion {
         confusion,
         support,
         detected_rocks_per_frame: whole as f64 / images.len().max(1) as f64,
+        detection,
+        detection_support,
     }
 }
 
@@ -835,6 +917,7 @@ mod tests {
             feature_confusion: [[[5; 3]; 3]; 3],
             whole_rocks: whole,
             whole_feature_confusion: [[[0, 1, 0], [0, 1, 0], [0, 0, 1]]; 3],
+            whole_detection: [[[0; 2]; 3]; 3],
             whole_pairs: Vec::new(),
             detect_ms: 0.0,
         };
@@ -843,5 +926,20 @@ mod tests {
         // The confusion is that of the whole rocks, not of every matched one.
         assert_eq!(cam.confusion[0][0], [0.0, 1.0, 0.0]);
         assert_eq!(cam.support[2][2], 2);
+        // Labels without centres give no detection rates.
+        assert_eq!(cam.detection, None);
+
+        // Two frames: size low 8 of 10 registered, medium 3 of 5, high none labelled (its rate
+        // is the feature's pooled 11 of 15).
+        let mut a = score(6, 2);
+        a.whole_detection[1] = [[6, 5], [2, 1], [0, 0]];
+        let mut b = score(4, 3);
+        b.whole_detection[1] = [[4, 3], [3, 2], [0, 0]];
+        let cam = camera_confusion(&[a, b]);
+        let size = cam.detection.unwrap()[1];
+        assert!((size[0] - 0.8).abs() < 1e-12);
+        assert!((size[1] - 0.6).abs() < 1e-12);
+        assert!((size[2] - 11.0 / 15.0).abs() < 1e-12);
+        assert_eq!(cam.detection_support[1], [10, 5, 0]);
     }
 }

@@ -432,6 +432,24 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
             .collect();
         writeln!(out, "  {name:<12} {}", text.join("  ")).runtime()?;
     }
+    if let Some(detection) = &cam.detection {
+        writeln!(
+            out,
+            "  P(registered | true level) of the labelled rocks centred in the frame, low/medium/high (for camera_model.detection):"
+        )
+        .runtime()?;
+        for (name, (rates, support)) in ["circularity", "size", "colour"]
+            .iter()
+            .zip(detection.iter().zip(&cam.detection_support))
+        {
+            writeln!(
+                out,
+                "  {name:<12} [{:.3}, {:.3}, {:.3}] (n {}, {}, {})",
+                rates[0], rates[1], rates[2], support[0], support[1], support[2]
+            )
+            .runtime()?;
+        }
+    }
     let fit = &report.fitted_thresholds;
     let fitted: Vec<String> = [
         ("circularity", fit.circularity),

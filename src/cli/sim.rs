@@ -258,24 +258,29 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
             let l = truth.labels[(v * truth.width + u) as usize];
             image::Luma([label_of.get(&l).copied().unwrap_or(0)])
         });
-        // True features for rocks wholly in the frame; a cut rock is measured on its mask.
+        // True features and centre of every rock in the frame; `perceive eval` measures a rock
+        // the border cuts on its mask, and counts which rocks centred in the frame a mission
+        // would register.
+        let camera = lab.config().camera.model;
         let rocks: Vec<serde_json::Value> = truth
             .rocks
             .iter()
             .enumerate()
-            .filter(|(_, seen)| seen.whole)
-            .filter_map(|(k, seen)| lab.rock(seen.id).map(|rock| (k, rock)))
-            .map(|(k, rock)| {
+            .filter_map(|(k, seen)| lab.rock(seen.id).map(|rock| (k, seen, rock)))
+            .map(|(k, seen, rock)| {
+                let (u, v) = camera.world_to_pixel(truth.pose, rock.centre_m.0, rock.centre_m.1);
                 serde_json::json!({
                     "label": k + 1,
                     "circularity": rock.features.circularity,
                     "area_m2": rock.features.area_m2,
                     "colour": rock.features.colour,
+                    "whole": seen.whole,
+                    "centre_px": [u, v],
                 })
             })
             .collect();
         rocks_total += truth.rocks.len();
-        whole_total += rocks.len();
+        whole_total += truth.rocks.iter().filter(|seen| seen.whole).count();
         let write = || -> anyhow::Result<()> {
             let png = args.out.join(format!("{name}.png"));
             image::RgbImage::from_raw(frame.width, frame.height, frame.data.clone())

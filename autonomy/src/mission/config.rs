@@ -24,6 +24,13 @@ pub struct CameraModelConfig {
     /// size, colour), rows low/medium/high: replaces the network's `P(Z_k | F_k)`, mixed with 3%
     /// of uniform so that no reading is impossible. None: the network's tables.
     pub confusion: Option<[[[f64; 3]; 3]; 3]>,
+    /// `P(registered | true level)` of each feature (circularity, size, colour), low/medium/high:
+    /// of the rocks whose centre the frame shows, the share a mission registers (whole, and
+    /// found). Large rocks are cut by the border more often, so the registered rocks are not a
+    /// fair sample of the ground's; the network's `P(R | L)` and `P(F_k | R)` are conditioned on
+    /// being registered (only the rates' ratios within a feature matter). None: every rock
+    /// alike.
+    pub detection: Option<[[f64; 3]; 3]>,
 }
 
 impl Default for CameraModelConfig {
@@ -47,6 +54,9 @@ impl Default for CameraModelConfig {
                     [0.000, 0.132, 0.868],
                 ],
             ]),
+            // Measured on lab 11 (0.75 to 0.81 per level, `perceive eval`), but conditioning on
+            // it scores the lab's rocks no better (decision 0014).
+            detection: None,
         }
     }
 }
@@ -82,8 +92,9 @@ pub struct MissionConfig {
     pub drive_retries: u32,
     /// How long to wait before retrying a faulted drive, seconds on the rover's clock.
     pub drive_retry_wait_s: f64,
-    /// The spatial kernel of the belief (sigma 2 cells, 1.6 m, cut off at 4 cells: one reading
-    /// informs about a third of its region).
+    /// The spatial kernel of the belief: sigma 2.5 cells (2.0 m), cut off at 5 cells (4.0 m),
+    /// the least-squares fit to how the lab's location types correlate with distance
+    /// (decision 0014).
     pub kernel: KernelConfig,
     /// Observations sampled per action by Greedy.
     pub greedy_samples: usize,
@@ -117,8 +128,8 @@ impl Default for MissionConfig {
             drive_retries: 2,
             drive_retry_wait_s: 1.5,
             kernel: KernelConfig {
-                sigma_cells: 2.0,
-                cutoff_cells: 4.0,
+                sigma_cells: 2.5,
+                cutoff_cells: 5.0,
             },
             greedy_samples: 20,
             mcts: MctsConfig {
@@ -255,6 +266,19 @@ impl MissionConfig {
                 }
             }
         }
+        if let Some(detection) = &self.camera_model.detection {
+            for (f, rates) in detection.iter().enumerate() {
+                if rates
+                    .iter()
+                    .any(|p| !(p.is_finite() && *p > 0.0 && *p <= 1.0))
+                {
+                    return bad(
+                        "camera_model.detection",
+                        format!("feature {f}: {rates:?} are not rates in (0, 1]"),
+                    );
+                }
+            }
+        }
         self.drive.validate().map_err(|e| MissionConfigError {
             key: "drive".to_string(),
             reason: e.to_string(),
@@ -309,6 +333,14 @@ mod validation_tests {
             ("drive", Box::new(|c| c.drive.timeout_s = 0.0)),
             ("drive", Box::new(|c| c.drive.pid.linear.kp = f64::NAN)),
             ("kernel", Box::new(|c| c.kernel.cutoff_cells = 1e9)),
+            (
+                "camera_model.detection",
+                Box::new(|c| c.camera_model.detection = Some([[0.5, 0.0, 0.5]; 3])),
+            ),
+            (
+                "camera_model.detection",
+                Box::new(|c| c.camera_model.detection = Some([[0.5, f64::NAN, 0.5]; 3])),
+            ),
             (
                 "mcts.iterations",
                 Box::new(|c| {

@@ -104,6 +104,72 @@ fn with_camera_confusion(
     Ok(net)
 }
 
+/// The network of a registered rock: `P(R | L)` and each `P(F_k | R)` conditioned on the rock
+/// being registered, when a rock with features `F` is registered with probability
+/// `prod_k d_k(F_k)` (the camera model's `detection`). With `c_k(R) = sum_F P(F_k = F | R)
+/// d_k(F)`: `P'(F_k | R) = P(F_k | R) d_k(F_k) / c_k(R)` and `P'(R | L)` proportional to
+/// `P(R | L) prod_k c_k(R)`. `P(L)` stays: a mission does not read the type from how many rocks
+/// it registers.
+fn with_camera_selection(
+    mut net: BayesNet,
+    camera: &super::config::CameraModelConfig,
+) -> Result<BayesNet, MissionError> {
+    let bad = |reason: String| MissionError::Config {
+        key: "camera_model.detection",
+        reason,
+    };
+    let Some(detection) = &camera.detection else {
+        return Ok(net);
+    };
+    let r = net
+        .var("R")
+        .ok_or_else(|| bad("the network has no rock variable `R`".into()))?;
+    let rock_types = net.card(r);
+    let features: Vec<_> = net.children(r).to_vec();
+    if features.len() != detection.len() {
+        return Err(bad(format!(
+            "the network's `R` has {} feature children; the camera model has {}",
+            features.len(),
+            detection.len()
+        )));
+    }
+    // c[rock type] = prod_k c_k(rock type)
+    let mut c = vec![1.0; rock_types];
+    for (&f, rates) in features.iter().zip(detection) {
+        if net.parents(f) != [r] || net.card(f) != rates.len() {
+            return Err(bad(format!(
+                "feature `{}` needs `R` as its only parent and {} levels",
+                net.variable(f).name,
+                rates.len()
+            )));
+        }
+        let mut table = net.cpt(f).table.clone();
+        for (row, c) in table.chunks_mut(rates.len()).zip(c.iter_mut()) {
+            let ck: f64 = row.iter().zip(rates).map(|(p, d)| p * d).sum();
+            if !(ck.is_finite() && ck > 0.0) {
+                return Err(bad(format!("rates {rates:?} register no rock")));
+            }
+            for (p, d) in row.iter_mut().zip(rates) {
+                *p *= d / ck;
+            }
+            *c *= ck;
+        }
+        net.set_table(f, table)
+            .map_err(|e| bad(format!("setting `{}`: {e}", net.variable(f).name)))?;
+    }
+    let mut table = net.cpt(r).table.clone();
+    for row in table.chunks_mut(rock_types) {
+        for (p, c) in row.iter_mut().zip(&c) {
+            *p *= c;
+        }
+        let sum: f64 = row.iter().sum();
+        row.iter_mut().for_each(|p| *p /= sum);
+    }
+    net.set_table(r, table)
+        .map_err(|e| bad(format!("setting `R`: {e}")))?;
+    Ok(net)
+}
+
 /// Everything fixed during a mission.
 #[derive(Debug)]
 pub struct MissionSetup {
@@ -290,7 +356,10 @@ impl MissionSetup {
                 )
             }
         };
-        let network = &with_camera_confusion(network, &config.camera_model)?;
+        let network = &with_camera_selection(
+            with_camera_confusion(network, &config.camera_model)?,
+            &config.camera_model,
+        )?;
         let mars = MarsConfig {
             grid_cells: (arena_m.0 / config.cell_size_m).ceil() as usize,
             grid_rows: Some((arena_m.1 / config.cell_size_m).ceil() as usize),
@@ -899,4 +968,85 @@ pub fn run_mission_observed<R: Rover + ?Sized>(
     finish(
         rover, start, steps, end, belief, remaining, &registry, timings,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::config::CameraModelConfig;
+
+    fn mars() -> BayesNet {
+        BayesNet::from_bif_str(
+            include_str!("../../../knowledge/networks/mars.bif"),
+            "mars.bif",
+        )
+        .unwrap()
+    }
+
+    /// `P(F_1, F_2, F_3 | L = l)` of a network, by enumeration over `R`.
+    fn features_given_location(net: &BayesNet, l: usize) -> Vec<f64> {
+        let r = net.var("R").unwrap();
+        let f: Vec<_> = net.children(r).to_vec();
+        let pr = &net.cpt(r).table[l * 3..][..3];
+        let mut out = vec![0.0; 27];
+        for (rt, p) in pr.iter().enumerate() {
+            for (cell, q) in out.iter_mut().enumerate() {
+                let levels = [cell / 9, cell / 3 % 3, cell % 3];
+                let mut w = *p;
+                for (k, &level) in levels.iter().enumerate() {
+                    w *= net.cpt(f[k]).table[rt * 3 + level];
+                }
+                *q += w;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_registered_rocks_network_is_the_network_conditioned_on_registration() {
+        let detection = [[0.9, 0.6, 0.3], [1.0, 0.5, 0.2], [0.4, 0.8, 0.7]];
+        let camera = CameraModelConfig {
+            detection: Some(detection),
+            ..CameraModelConfig::default()
+        };
+        let net = mars();
+        let registered = with_camera_selection(net.clone(), &camera).unwrap();
+        for l in 0..3 {
+            // Bayes by brute force: P(F | L, registered) = P(F | L) d(F) / sum.
+            let prior = features_given_location(&net, l);
+            let weighted: Vec<f64> = prior
+                .iter()
+                .enumerate()
+                .map(|(cell, p)| {
+                    p * detection[0][cell / 9] * detection[1][cell / 3 % 3] * detection[2][cell % 3]
+                })
+                .collect();
+            let sum: f64 = weighted.iter().sum();
+            let got = features_given_location(&registered, l);
+            for (g, w) in got.iter().zip(&weighted) {
+                assert!(
+                    (g - w / sum).abs() < 1e-12,
+                    "L = {l}: {g} against {}",
+                    w / sum
+                );
+            }
+        }
+        // Equal rates change nothing; rates that register nothing are refused.
+        let flat = CameraModelConfig {
+            detection: Some([[0.5; 3]; 3]),
+            ..CameraModelConfig::default()
+        };
+        let same = with_camera_selection(net.clone(), &flat).unwrap();
+        for id in net.ids() {
+            for (a, b) in net.cpt(id).table.iter().zip(&same.cpt(id).table) {
+                assert!((a - b).abs() < 1e-12);
+            }
+        }
+        let none = CameraModelConfig {
+            detection: Some([[0.0; 3]; 3]),
+            ..CameraModelConfig::default()
+        };
+        let err = with_camera_selection(net, &none).unwrap_err().to_string();
+        assert!(err.contains("camera_model.detection"), "{err}");
+    }
 }
