@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod support;
+use autonomy::mission::MissionConfig;
 use support::{continuum, temp_dir};
 
 #[test]
@@ -62,7 +63,13 @@ fn a_mission_whose_images_pay_registers_rocks_from_them() {
     // segmentation and the rock registry work in the closed loop.
     let dir = temp_dir("camera");
     let file = dir.join("mission.toml");
-    std::fs::write(&file, "[mission]\nuv_cost = 31\n").unwrap();
+    // A key of the planner's table: the others keep the mission's defaults, not the Mars
+    // study's (which calibrate with 20 samples and have no time limit).
+    std::fs::write(
+        &file,
+        "[mission]\nuv_cost = 31\n[mission.imcts]\nexploration = 0.07\n",
+    )
+    .unwrap();
     let out = dir.join("out");
     let (code, _, stderr) = continuum(&[
         "mission",
@@ -79,6 +86,21 @@ fn a_mission_whose_images_pay_registers_rocks_from_them() {
     assert!(doc["camera_actions"].as_u64().unwrap() >= 10, "{doc}");
     assert!(doc["rocks_registered"].as_u64().unwrap() >= 5, "{doc}");
     assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0, "{doc}");
+    // `config.toml` holds every setting the mission ran with, and reads back as the same.
+    let text = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    let written: toml::Table = toml::from_str(&text).unwrap();
+    let mission: MissionConfig = written["mission"].clone().try_into().unwrap();
+    let defaults = MissionConfig::default();
+    assert_eq!(mission.uv_cost, 31);
+    assert_eq!(mission.imcts.exploration, 0.07);
+    assert_eq!(
+        mission.imcts.calibration_samples,
+        defaults.imcts.calibration_samples
+    );
+    assert_eq!(mission.imcts.time_limit_s, defaults.imcts.time_limit_s);
+    assert_eq!(mission.kernel, defaults.kernel);
+    let lab: simrover::SimConfig = written["sim"].clone().try_into().unwrap();
+    assert_eq!(lab, simrover::SimConfig::default());
 }
 
 #[test]

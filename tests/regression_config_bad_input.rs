@@ -8,6 +8,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use autonomy::mission::MissionConfig;
+use autonomy::settings::from_toml_over_defaults;
 use hal::ros2::Ros2Config;
 use knowledge::{mars_network, mvp_network};
 use proptest::prelude::*;
@@ -120,7 +121,7 @@ fn apply(text: &str, m: &Mutation) -> String {
 type Load = fn(&str) -> Result<(), String>;
 
 fn load_mvp(text: &str) -> Result<(), String> {
-    let config: MvpConfig = toml::from_str(text).map_err(|e| e.to_string())?;
+    let config: MvpConfig = from_toml_over_defaults(text).map_err(|e| e.to_string())?;
     config.validate().map_err(|e| {
         assert!(!e.key.is_empty(), "{e}");
         e.to_string()
@@ -146,7 +147,7 @@ fn load_mvp(text: &str) -> Result<(), String> {
 }
 
 fn load_mars(text: &str) -> Result<(), String> {
-    let config: MarsConfig = toml::from_str(text).map_err(|e| e.to_string())?;
+    let config: MarsConfig = from_toml_over_defaults(text).map_err(|e| e.to_string())?;
     config.validate().map_err(|e| {
         assert!(!e.key.is_empty(), "{e}");
         e.to_string()
@@ -157,7 +158,7 @@ fn load_mars(text: &str) -> Result<(), String> {
 }
 
 fn load_mission(text: &str) -> Result<(), String> {
-    let config: MissionConfig = toml::from_str(text).map_err(|e| e.to_string())?;
+    let config: MissionConfig = from_toml_over_defaults(text).map_err(|e| e.to_string())?;
     config.validate().map_err(|e| {
         assert!(!e.key.is_empty(), "{e}");
         e.to_string()
@@ -295,4 +296,41 @@ fn regression_values_that_misbehaved_are_refused_naming_their_key() {
         let e = error_of(load, text);
         assert!(e.contains(message), "{text}: {e}");
     }
+}
+
+/// A file overrides the defaults key by key, in nested tables too: a key left out keeps the
+/// value of the file's own defaults, not the nested type's.
+#[test]
+fn a_partial_file_keeps_every_default_it_leaves_out() {
+    assert_eq!(
+        from_toml_over_defaults::<MvpConfig>("").unwrap(),
+        MvpConfig::default()
+    );
+    assert_eq!(
+        from_toml_over_defaults::<MarsConfig>("").unwrap(),
+        MarsConfig::default()
+    );
+    assert_eq!(
+        from_toml_over_defaults::<MissionConfig>("").unwrap(),
+        MissionConfig::default()
+    );
+    assert_eq!(
+        from_toml_over_defaults::<SimConfig>("").unwrap(),
+        SimConfig::default()
+    );
+    assert_eq!(
+        from_toml_over_defaults::<Ros2Config>("").unwrap(),
+        Ros2Config::default()
+    );
+    // The MVP study's planner looks two actions ahead, uncalibrated; the nested type's own
+    // default is the Mars study's (full rollouts, 20 calibration samples).
+    let mvp = MvpConfig::default();
+    assert_ne!(mvp.imcts, planning::ImctsConfig::default());
+    let config: MvpConfig = from_toml_over_defaults("[imcts]\niterations = 50\n").unwrap();
+    assert_eq!(config.imcts.iterations, 50);
+    assert_eq!(config.imcts.horizon, mvp.imcts.horizon);
+    assert_eq!(
+        config.imcts.calibration_samples,
+        mvp.imcts.calibration_samples
+    );
 }

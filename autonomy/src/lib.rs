@@ -7,3 +7,4 @@
 
 pub mod mission;
 pub mod occupancy;
+pub mod settings;

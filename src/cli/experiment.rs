@@ -18,7 +18,7 @@ use studies::mvp::{mvp_map, MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, Mvp
 use super::values::{
     count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,
 };
-use super::{Failure, InputError as _, RuntimeError as _};
+use super::{write_settings, Failure, InputError as _, RuntimeError as _};
 use crate::report::{box_plot_png, mvp_paths_png, BoxGroup, MvpPathPanel, MvpPathsPicture};
 
 #[derive(Debug, Subcommand)]
@@ -307,11 +307,11 @@ pub(super) fn parse_policies<P: StudyPolicy>(text: &str) -> anyhow::Result<Vec<P
     Ok(policies)
 }
 
-/// A study's configuration: read from its file (unknown keys and bad values name the file), or
-/// the defaults without one.
+/// A study's configuration: read from its file over the defaults (a key left out keeps its default
+/// value; unknown keys and bad values name the file), or the defaults without one.
 fn load_config<C, E>(path: Option<&Path>, validate: fn(&C) -> Result<(), E>) -> anyhow::Result<C>
 where
-    C: serde::de::DeserializeOwned + Default,
+    C: serde::de::DeserializeOwned + serde::Serialize + Default,
     E: std::error::Error + Send + Sync + 'static,
 {
     let Some(path) = path else {
@@ -319,8 +319,8 @@ where
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    let config: C =
-        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    let config: C = autonomy::settings::from_toml_over_defaults(&text)
+        .with_context(|| format!("configuration {}", path.display()))?;
     validate(&config).with_context(|| format!("configuration {}", path.display()))?;
     Ok(config)
 }
@@ -355,6 +355,7 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
         policies,
         seed: args.seed,
     };
+    write_settings(&args.out, &setting.config).runtime()?;
     run_experiment(&MarsStudy::new(&setting), &plan, args.jobs, &args.out)
 }
 
@@ -435,6 +436,7 @@ fn mvp(args: &MvpArgs) -> Result<(), Failure> {
     let study = MvpStudy::new(&setting, priors);
     // Refused before any work, with exit code 2.
     study.check(&plan).input()?;
+    write_settings(&args.out, &setting.config).runtime()?;
     run_experiment(&study, &plan, args.jobs, &args.out)?;
     mvp_paths(&study, &setting, &plan, &args.out).runtime()
 }

@@ -9,6 +9,7 @@ use anyhow::{anyhow, Context as _};
 use autonomy::mission::{
     run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, StepRecord,
 };
+use autonomy::settings::from_toml_over_defaults;
 use clap::Args;
 use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
@@ -22,7 +23,7 @@ use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
 use studies::stats::{paired_comparison, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
-use super::{Failure, InputError as _, RuntimeError as _};
+use super::{write_settings, Failure, InputError as _, RuntimeError as _};
 use crate::report::{
     box_plot_png, mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot,
     BoxGroup, MissionPicture, PlannerRun, Track,
@@ -38,15 +39,16 @@ pub struct MissionFile {
     pub sim: SimConfig,
 }
 
-/// Reads a mission file; unknown keys name the file.
+/// Reads a mission file over the embedded defaults (a key left out keeps its default value, even
+/// inside a table the file gives); unknown keys name the file.
 pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
     let Some(path) = path else {
         return Ok(MissionFile::default());
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    let file: MissionFile =
-        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    let file: MissionFile = from_toml_over_defaults(&text)
+        .with_context(|| format!("configuration {}", path.display()))?;
     file.validate()
         .with_context(|| format!("configuration {}", path.display()))?;
     Ok(file)
@@ -502,9 +504,7 @@ pub(super) fn belief_snapshot(
 pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let policy = parse_policy(&args.policy).input()?;
     let file = load(args.config.as_deref()).input()?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
-        .runtime()?;
+    write_settings(&args.out, &file).runtime()?;
     let wall = Instant::now();
     let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
     let trial_seed = args
@@ -606,7 +606,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     };
     writeln!(
         out,
-        "results in {} (summary.json, report.png, timeline.png, timeline.gif{recorded})",
+        "results in {} (summary.json, config.toml, report.png, timeline.png, timeline.gif{recorded})",
         args.out.display()
     )
     .runtime()?;
@@ -684,9 +684,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let file = load(args.config.as_deref()).input()?;
     // Fail on a bad lab or mission before the trials start.
     fly(&file, policies[0], args.seed, 0, None)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
-        .runtime()?;
+    write_settings(&args.out, &file).runtime()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.unwrap_or(0))
         .build()
@@ -903,7 +901,7 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "{md}\nresults in {} (summary.md, trials.csv, info_gain.png, recognition.png, paths.png)",
+        "{md}\nresults in {} (summary.md, config.toml, trials.csv, info_gain.png, recognition.png, paths.png)",
         args.out.display()
     )
     .runtime()?;

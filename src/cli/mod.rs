@@ -98,3 +98,19 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::SimBridge(args) => ros2::sim_bridge(&args),
     }
 }
+
+/// Writes `out/config.toml`: every setting the run used, defaults included, so that
+/// `--config out/config.toml` (with the same seed and options) runs it again.
+fn write_settings<C: serde::Serialize>(out: &std::path::Path, settings: &C) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let path = out.join("config.toml");
+    let text = toml::to_string(settings).context("writing the settings as TOML")?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::write(
+        &path,
+        format!(
+            "# Every setting of this run, defaults included: pass it back with --config.\n{text}"
+        ),
+    )
+    .with_context(|| format!("writing {}", path.display()))
+}

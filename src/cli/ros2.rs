@@ -23,7 +23,7 @@ use super::mission::{
     run_recorded, step_json, write_pictures, MissionFile, PictureParts,
 };
 use super::values::{domain_id, rate_hz, seconds};
-use super::{Failure, InputError as _, RuntimeError as _};
+use super::{write_settings, Failure, InputError as _, RuntimeError as _};
 
 /// A rover file: the ROS 2 interface, the mission, and the lab model that gives the a-priori
 /// map (and, for a simulated rover, the ground truth).
@@ -64,8 +64,8 @@ fn load(path: Option<&Path>) -> anyhow::Result<RoverFile> {
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    let mut file: RoverFile =
-        toml::from_str(&text).with_context(|| format!("configuration {}", path.display()))?;
+    let mut file: RoverFile = autonomy::settings::from_toml_over_defaults(&text)
+        .with_context(|| format!("configuration {}", path.display()))?;
     let explicit = toml::from_str::<toml::Table>(&text)
         .ok()
         .and_then(|t| t.get("ros2").and_then(|r| r.get("domain_id")).cloned())
@@ -141,9 +141,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     if let Some(d) = args.domain_id {
         file.ros2.domain_id = d;
     }
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
-        .runtime()?;
+    write_settings(&args.out, &file).runtime()?;
     let mission_file = MissionFile {
         mission: file.mission.clone(),
         sim: file.sim.clone(),
@@ -290,7 +288,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     .runtime()?;
     writeln!(
         out,
-        "ended: {}; results in {} (summary.json, report.png, timeline.png, timeline.gif{})",
+        "ended: {}; results in {} (summary.json, config.toml, report.png, timeline.png, timeline.gif{})",
         end_text(&log.end),
         args.out.display(),
         if args.no_record { "" } else { ", mission.mcap" }
