@@ -10,7 +10,9 @@
 use autonomy::mission::MissionConfig;
 use autonomy::settings::from_toml_over_defaults;
 use hal::ros2::Ros2Config;
+use hal::FeatureThresholds;
 use knowledge::{mars_network, mvp_network};
+use perception::PerceptionConfig;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use simrover::SimConfig;
@@ -321,6 +323,21 @@ fn a_partial_file_keeps_every_default_it_leaves_out() {
     assert_eq!(
         from_toml_over_defaults::<Ros2Config>("").unwrap(),
         Ros2Config::default()
+    );
+    // Perception's circularity and colour thresholds are the lab's, not the nested type's.
+    let perception = PerceptionConfig::default();
+    assert_ne!(perception.feature_thresholds, FeatureThresholds::default());
+    let config: PerceptionConfig =
+        from_toml_over_defaults("[feature_thresholds]\nsize_m2 = [2e-4, 9e-4]\n").unwrap();
+    assert_eq!(config.feature_thresholds.size_m2.low_max, 2e-4);
+    assert_eq!(config.feature_thresholds.size_m2.medium_max, 9e-4);
+    assert_eq!(
+        config.feature_thresholds.circularity,
+        perception.feature_thresholds.circularity
+    );
+    assert_eq!(
+        config.feature_thresholds.colour,
+        perception.feature_thresholds.colour
     );
     // The MVP study's planner looks two actions ahead, uncalibrated; the nested type's own
     // default is the Mars study's (full rollouts, 20 calibration samples).

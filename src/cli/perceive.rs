@@ -141,7 +141,7 @@ pub(super) fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failu
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading configuration {}", path.display()))
                 .input()?;
-            toml::from_str::<PerceptionConfig>(&text)
+            autonomy::settings::from_toml_over_defaults::<PerceptionConfig>(&text)
                 .with_context(|| format!("configuration {}", path.display()))
                 .input()?
         }
