@@ -304,26 +304,17 @@ fn regression_values_that_misbehaved_are_refused_naming_their_key() {
 /// value of the file's own defaults, not the nested type's.
 #[test]
 fn a_partial_file_keeps_every_default_it_leaves_out() {
-    assert_eq!(
-        from_toml_over_defaults::<MvpConfig>("").unwrap(),
-        MvpConfig::default()
-    );
-    assert_eq!(
-        from_toml_over_defaults::<MarsConfig>("").unwrap(),
-        MarsConfig::default()
-    );
-    assert_eq!(
-        from_toml_over_defaults::<MissionConfig>("").unwrap(),
-        MissionConfig::default()
-    );
-    assert_eq!(
-        from_toml_over_defaults::<SimConfig>("").unwrap(),
-        SimConfig::default()
-    );
-    assert_eq!(
-        from_toml_over_defaults::<Ros2Config>("").unwrap(),
-        Ros2Config::default()
-    );
+    fn empty_is_default<C>()
+    where
+        C: serde::Serialize + serde::de::DeserializeOwned + Default + PartialEq + std::fmt::Debug,
+    {
+        assert_eq!(from_toml_over_defaults::<C>("").unwrap(), C::default());
+    }
+    empty_is_default::<MvpConfig>();
+    empty_is_default::<MarsConfig>();
+    empty_is_default::<MissionConfig>();
+    empty_is_default::<SimConfig>();
+    empty_is_default::<Ros2Config>();
     // Perception's circularity and colour thresholds are the lab's, not the nested type's.
     let perception = PerceptionConfig::default();
     assert_ne!(perception.feature_thresholds, FeatureThresholds::default());

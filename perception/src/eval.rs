@@ -219,23 +219,14 @@ pub fn truth_rocks(
         for rock in rocks {
             // True features are cut at the network's levels; features measured on the true
             // mask share the detections' measurement and so their thresholds.
-            let true_levels = given.map(|g| {
-                RockFeatures {
-                    circularity: g.circularity,
-                    area_m2: g.area_m2,
-                    colour: g.colour,
-                }
-                .levels(&FeatureThresholds::default())
+            let labelled_features = given.map(|g| RockFeatures {
+                circularity: g.circularity,
+                area_m2: g.area_m2,
+                colour: g.colour,
             });
-            let (features, levels, labelled) = match given {
-                Some(g) if g.whole != Some(false) => {
-                    let f = RockFeatures {
-                        circularity: g.circularity,
-                        area_m2: g.area_m2,
-                        colour: g.colour,
-                    };
-                    (f, f.levels(&FeatureThresholds::default()), true)
-                }
+            let true_levels = labelled_features.map(|f| f.levels(&FeatureThresholds::default()));
+            let (features, levels, labelled) = match (given, labelled_features, true_levels) {
+                (Some(g), Some(f), Some(levels)) if g.whole != Some(false) => (f, levels, true),
                 _ => (rock.features, rock.features.levels(thresholds), false),
             };
             let centre_in_frame = given.and_then(|g| g.centre_px).map(|[u, v]| {

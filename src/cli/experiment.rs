@@ -18,7 +18,7 @@ use studies::mvp::{mvp_map, MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, Mvp
 use super::values::{
     count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,
 };
-use super::{write_settings, Failure, InputError as _, RuntimeError as _};
+use super::{read_settings, write_settings, Failure, InputError as _, RuntimeError as _};
 use crate::report::{box_plot_png, mvp_paths_png, BoxGroup, MvpPathPanel, MvpPathsPicture};
 
 #[derive(Debug, Subcommand)]
@@ -317,10 +317,7 @@ where
     let Some(path) = path else {
         return Ok(C::default());
     };
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading configuration {}", path.display()))?;
-    let config: C = autonomy::settings::from_toml_over_defaults(&text)
-        .with_context(|| format!("configuration {}", path.display()))?;
+    let config: C = read_settings(path)?;
     validate(&config).with_context(|| format!("configuration {}", path.display()))?;
     Ok(config)
 }

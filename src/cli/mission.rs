@@ -9,7 +9,6 @@ use anyhow::{anyhow, Context as _};
 use autonomy::mission::{
     run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, StepRecord,
 };
-use autonomy::settings::from_toml_over_defaults;
 use clap::Args;
 use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
@@ -23,7 +22,7 @@ use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
 use studies::stats::{paired_comparison, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
-use super::{write_settings, Failure, InputError as _, RuntimeError as _};
+use super::{read_settings, write_settings, Failure, InputError as _, RuntimeError as _};
 use crate::report::{
     box_plot_png, mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot,
     BoxGroup, MissionPicture, PlannerRun, Track,
@@ -45,10 +44,7 @@ pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
     let Some(path) = path else {
         return Ok(MissionFile::default());
     };
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading configuration {}", path.display()))?;
-    let file: MissionFile = from_toml_over_defaults(&text)
-        .with_context(|| format!("configuration {}", path.display()))?;
+    let file: MissionFile = read_settings(path)?;
     file.validate()
         .with_context(|| format!("configuration {}", path.display()))?;
     Ok(file)

@@ -99,6 +99,29 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
     }
 }
 
+/// Reads a settings file over the defaults of `C` (`autonomy::settings`): a key left out keeps
+/// its default value, even inside a table the file gives; errors name the file, the key and the
+/// line.
+fn read_settings<C>(path: &std::path::Path) -> anyhow::Result<C>
+where
+    C: serde::Serialize + serde::de::DeserializeOwned + Default,
+{
+    use anyhow::Context as _;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading configuration {}", path.display()))?;
+    parse_settings(&text, path)
+}
+
+/// As [`read_settings`], of the text of the file at `path`.
+fn parse_settings<C>(text: &str, path: &std::path::Path) -> anyhow::Result<C>
+where
+    C: serde::Serialize + serde::de::DeserializeOwned + Default,
+{
+    use anyhow::Context as _;
+    autonomy::settings::from_toml_over_defaults(text)
+        .with_context(|| format!("configuration {}", path.display()))
+}
+
 /// Writes `out/config.toml`: every setting the run used, defaults included, so that
 /// `--config out/config.toml` (with the same seed and options) runs it again.
 fn write_settings<C: serde::Serialize>(out: &std::path::Path, settings: &C) -> anyhow::Result<()> {

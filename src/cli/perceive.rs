@@ -16,7 +16,7 @@ use perception::{
 };
 
 use super::values::{count, gsd_mm, MAX_RUNS};
-use super::{Failure, InputError as _, RuntimeError as _};
+use super::{read_settings, Failure, InputError as _, RuntimeError as _};
 
 /// Ground sampling distance of the arm camera by default, millimetres per pixel: an 800-pixel-wide
 /// camera with a 53-degree horizontal field of view about 40 cm above the ground sees a
@@ -137,14 +137,7 @@ pub(super) fn classify<T>(result: Result<T, PerceptionError>) -> Result<T, Failu
 
 pub(super) fn load_config(common: &CommonArgs) -> Result<PerceptionConfig, Failure> {
     let mut config = match &common.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading configuration {}", path.display()))
-                .input()?;
-            autonomy::settings::from_toml_over_defaults::<PerceptionConfig>(&text)
-                .with_context(|| format!("configuration {}", path.display()))
-                .input()?
-        }
+        Some(path) => read_settings::<PerceptionConfig>(path).input()?,
         None => PerceptionConfig::default(),
     };
     if common.reference {

@@ -23,7 +23,7 @@ use super::mission::{
     run_recorded, step_json, write_pictures, MissionFile, PictureParts,
 };
 use super::values::{domain_id, rate_hz, seconds};
-use super::{write_settings, Failure, InputError as _, RuntimeError as _};
+use super::{parse_settings, write_settings, Failure, InputError as _, RuntimeError as _};
 
 /// A rover file: the ROS 2 interface, the mission, and the lab model that gives the a-priori
 /// map (and, for a simulated rover, the ground truth).
@@ -64,8 +64,7 @@ fn load(path: Option<&Path>) -> anyhow::Result<RoverFile> {
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading configuration {}", path.display()))?;
-    let mut file: RoverFile = autonomy::settings::from_toml_over_defaults(&text)
-        .with_context(|| format!("configuration {}", path.display()))?;
+    let mut file: RoverFile = parse_settings(&text, path)?;
     let explicit = toml::from_str::<toml::Table>(&text)
         .ok()
         .and_then(|t| t.get("ros2").and_then(|r| r.get("domain_id")).cloned())
