@@ -133,3 +133,90 @@ fn bad_input_is_a_clear_error_and_a_non_zero_exit() {
     assert!(stderr.contains("nowhere"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Writes a labelled set of synthetic frames `f{seed}.png` with their masks.
+fn labelled_set(dir: &Path, seeds: &[u64]) {
+    let spec = synth::Spec::vga();
+    for &seed in seeds {
+        let scene = synth::scene(&spec, seed);
+        write_png(&dir.join(format!("f{seed}.png")), &frame(&scene.image)).unwrap();
+        let mask = mask_frame(640, 480, &scene.mask).unwrap();
+        write_png(&dir.join(format!("f{seed}.mask.png")), &mask).unwrap();
+    }
+}
+
+#[test]
+fn perceive_train_learns_the_same_model_on_any_number_of_threads() {
+    let dir = temp_dir("train");
+    let set = dir.join("set");
+    std::fs::create_dir_all(&set).unwrap();
+    labelled_set(&set, &[50, 51, 52, 53]);
+    let train = |jobs: &str, out: &Path| {
+        let (code, stdout, stderr) = continuum(&[
+            "perceive",
+            "train",
+            s(&set),
+            "--out",
+            s(out),
+            "--folds",
+            "2",
+            "--rounds",
+            "12",
+            "--depth",
+            "3",
+            "--jobs",
+            jobs,
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        stdout
+    };
+    let (one, two) = (dir.join("one.json"), dir.join("two.json"));
+    let printed = train("1", &one);
+    assert!(
+        printed.contains("4 frames from 1 sets") && printed.contains("2-fold held-out"),
+        "{printed}"
+    );
+    // The held-out figures and the model do not depend on the threads.
+    assert_eq!(train("2", &two), printed.replace("one.json", "two.json"));
+    assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&two).unwrap());
+    // The model is one `perceive eval` can use, and it finds the rocks of a frame it never saw.
+    let unseen = dir.join("unseen");
+    std::fs::create_dir_all(&unseen).unwrap();
+    labelled_set(&unseen, &[60, 61]);
+    let out = dir.join("eval");
+    let (code, _, stderr) = continuum(&[
+        "perceive",
+        "eval",
+        s(&unseen),
+        "--model",
+        s(&one),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eval.json")).unwrap()).unwrap();
+    let iou = report["pixel_iou"].as_f64().unwrap();
+    assert!(iou > 0.5, "IoU {iou} with the model trained on four frames");
+    // A corrupt frame in a set is named, with exit code 2, whatever the thread it was read on.
+    std::fs::write(set.join("f52.png"), b"\x89PNG\r\n\x1a\ntruncated").unwrap();
+    let (code, _, stderr) = continuum(&[
+        "perceive",
+        "train",
+        s(&set),
+        "--out",
+        s(&dir.join("bad.json")),
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("f52.png") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    assert!(
+        !dir.join("bad.json").exists(),
+        "a model was written from a broken set"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -15,7 +15,7 @@ use perception::{
     RockSegmenter, SheetRow, SlicConfig, TrainConfig,
 };
 
-use super::values::{count, gsd_mm, MAX_RUNS};
+use super::values::{count, gsd_mm, MAX_JOBS, MAX_RUNS};
 use super::{read_settings, Failure, InputError as _, RuntimeError as _};
 
 /// Ground sampling distance of the arm camera by default, millimetres per pixel: an 800-pixel-wide
@@ -100,6 +100,10 @@ pub(super) struct TrainArgs {
     /// Depth of each tree, 1 to 12.
     #[arg(long, default_value_t = TrainConfig::default().depth, allow_negative_numbers = true, value_parser = count::<1, 12>)]
     pub(super) depth: usize,
+    /// Worker threads for describing the frames and for the folds, 1 to 1024 (default: all
+    /// cores). The model and the figures do not depend on it.
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
+    pub(super) jobs: Option<usize>,
     #[command(flatten)]
     pub(super) common: CommonArgs,
 }

@@ -9,6 +9,7 @@ use perception::{
     read_frame, read_mask, score_image, segmenter_for, summarise, EvalReport, LabelledImage,
     LabelledSet, RockSegmenter, SuperpixelModel, TrainConfig, TrainingSamples,
 };
+use rayon::prelude::*;
 
 use super::perceive::{classify, load_config, with_context, TrainArgs};
 use super::{Failure, RuntimeError as _};
@@ -49,6 +50,9 @@ fn assign_folds(frames: &[Frame], folds: usize) -> Vec<usize> {
         })
         .collect()
 }
+
+/// A model and the scores of the frames held out of its training, by frame index.
+type Trained = (SuperpixelModel, Vec<(usize, perception::ImageScore)>);
 
 struct Frame {
     set: usize,
@@ -117,24 +121,37 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
         segmenters.push(classify(segmenter_for(&set, config.clone()))?);
         sets.push(set);
     }
-    let total: usize = sets.iter().map(|s| s.images.len()).sum();
-    let bar = progress(total, "frames described");
-    let mut frames = Vec::with_capacity(total);
-    for (k, set) in sets.iter().enumerate() {
-        for image in &set.images {
-            let frame = classify(read_frame(&image.image))?;
-            let mask = classify(read_mask(&image.mask, &frame))?;
-            let samples = classify(segmenters[k].training_samples(&frame, &mask))
-                .map_err(|f| with_context(f, &image.image))?;
-            frames.push(Frame {
-                set: k,
-                image: image.clone(),
-                samples,
-            });
-            bar.inc(1);
-        }
-    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .runtime()?;
+    let jobs: Vec<(usize, &LabelledImage)> = sets
+        .iter()
+        .enumerate()
+        .flat_map(|(k, set)| set.images.iter().map(move |image| (k, image)))
+        .collect();
+    let bar = progress(jobs.len(), "frames described");
+    let described: Vec<Result<Frame, Failure>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(k, image)| {
+                let frame = classify(read_frame(&image.image))?;
+                let mask = classify(read_mask(&image.mask, &frame))?;
+                let samples = classify(segmenters[k].training_samples(&frame, &mask))
+                    .map_err(|f| with_context(f, &image.image))?;
+                bar.inc(1);
+                Ok(Frame {
+                    set: k,
+                    image: image.clone(),
+                    samples,
+                })
+            })
+            .collect()
+    });
     bar.finish_and_clear();
+    // The first failure in the sets' order, as a sequential run would report it.
+    let frames = described
+        .into_iter()
+        .collect::<Result<Vec<Frame>, Failure>>()?;
     let mut out = std::io::stdout().lock();
     let superpixels: usize = frames.iter().map(|f| f.samples.pixels.len()).sum();
     writeln!(
@@ -144,30 +161,64 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
         sets.len()
     )
     .runtime()?;
-    if args.folds >= 2 {
-        let folds = args.folds.min(frames.len());
-        let fold_of = assign_folds(&frames, folds);
-        let bar = progress(folds, "folds");
-        let mut per_set: Vec<Vec<perception::ImageScore>> = vec![Vec::new(); sets.len()];
-        for fold in 0..folds {
-            let model = fit(
-                &frames,
-                |i| fold_of[i] != fold,
-                &train_config,
-                String::new(),
-            )?;
-            for (i, frame) in frames.iter().enumerate() {
-                if fold_of[i] != fold {
-                    continue;
+    let folds = if args.folds >= 2 {
+        args.folds.min(frames.len())
+    } else {
+        0
+    };
+    let fold_of = assign_folds(&frames, folds.max(1));
+    let names: Vec<String> = sets.iter().map(|s| s.dir.display().to_string()).collect();
+    let trained_on = format!(
+        "{} frames ({superpixels} superpixels) of {}; {} rounds of depth {}",
+        frames.len(),
+        names.join(", "),
+        train_config.rounds,
+        train_config.depth
+    );
+    // Job `k < folds` trains without fold `k` and scores its frames; job `folds` trains the
+    // model on every frame. They run side by side; the scores are gathered in the frames'
+    // order, so the figures and the model are those of a sequential run.
+    let bar = progress(folds + 1, "models trained");
+    let jobs: Vec<Result<Trained, Failure>> = pool.install(|| {
+        (0..=folds)
+            .into_par_iter()
+            .map(|job| {
+                if job == folds {
+                    let model = fit(&frames, |_| true, &train_config, trained_on.clone())?;
+                    bar.inc(1);
+                    return Ok((model, Vec::new()));
                 }
-                let segmenter = classify(segmenters[frame.set].clone().with_model(model.clone()))?;
-                let score = classify(score_image(&segmenter, &frame.image, gsd_m))
-                    .map_err(|f| with_context(f, &frame.image.image))?;
-                per_set[frame.set].push(score);
-            }
-            bar.inc(1);
+                let model = fit(&frames, |i| fold_of[i] != job, &train_config, String::new())?;
+                let mut scores = Vec::new();
+                for (i, frame) in frames.iter().enumerate() {
+                    if fold_of[i] != job {
+                        continue;
+                    }
+                    let segmenter =
+                        classify(segmenters[frame.set].clone().with_model(model.clone()))?;
+                    let score = classify(score_image(&segmenter, &frame.image, gsd_m))
+                        .map_err(|f| with_context(f, &frame.image.image))?;
+                    scores.push((i, score));
+                }
+                bar.inc(1);
+                Ok((model, scores))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut by_frame: Vec<(usize, perception::ImageScore)> = Vec::new();
+    let mut model = None;
+    for job in jobs {
+        let (fitted, scores) = job?;
+        by_frame.extend(scores);
+        model = Some(fitted);
+    }
+    if folds > 0 {
+        by_frame.sort_by_key(|(i, _)| *i);
+        let mut per_set: Vec<Vec<perception::ImageScore>> = vec![Vec::new(); sets.len()];
+        for (i, score) in by_frame {
+            per_set[frames[i].set].push(score);
         }
-        bar.finish_and_clear();
         for (set, scores) in sets.iter().zip(per_set) {
             let report = summarise(scores);
             writeln!(
@@ -179,19 +230,10 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
             .runtime()?;
         }
     }
-    let names: Vec<String> = sets.iter().map(|s| s.dir.display().to_string()).collect();
-    let model = fit(
-        &frames,
-        |_| true,
-        &train_config,
-        format!(
-            "{} frames ({superpixels} superpixels) of {}; {} rounds of depth {}",
-            frames.len(),
-            names.join(", "),
-            train_config.rounds,
-            train_config.depth
-        ),
-    )?;
+    // The last job is the model of every frame.
+    let Some(model) = model else {
+        return Err(anyhow::anyhow!("no model was trained")).runtime();
+    };
     let json = serde_json::to_string(&model).runtime()?;
     std::fs::write(&args.out, json)
         .with_context(|| format!("writing {}", args.out.display()))
