@@ -1,8 +1,8 @@
 //! The mission's default camera model is the lab's default camera: the whole rocks perception
 //! reports per frame, on a lab the model was not measured on, are those the planner expects
 //! (`docs/decisions/0013-the-arm-cameras-footprint.md`). A camera whose footprint changes without
-//! the model being measured again fails here: the 640 x 480 camera holds 2.66 whole rocks a
-//! frame and the 960 x 720 one 6.55, against the model's 4.38.
+//! the model being measured again fails here: the 640 x 480 camera held 2.66 whole rocks a
+//! frame and the 960 x 720 one 6.55 (decision 0013), against the model's 4.46.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 

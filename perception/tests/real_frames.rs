@@ -134,8 +134,7 @@ fn a_dark_rock_is_a_rock_and_a_cast_shadow_is_not() {
     };
     let (on_rock, on_shadow) = (share(&rock), share(&shadow));
     assert!(on_rock >= 0.7, "{on_rock:.2} of the dark rock found");
-    // The shadow's rim is called shadow, but its interior, once the lighting fit has taken
-    // part of the darkening away, is still called rock: 0.39 of it when measured. A known
-    // limit of the shipped model (docs/perception.md); this floor keeps it from growing.
-    assert!(on_shadow <= 0.5, "{on_shadow:.2} of the shadow called rock");
+    // The model before its retraining on the 800 x 600 lab frames (decision 0010) called 0.39
+    // of the shadow's interior rock; the retrained one calls 0.003 of it rock.
+    assert!(on_shadow <= 0.1, "{on_shadow:.2} of the shadow called rock");
 }
