@@ -689,47 +689,27 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     let jobs: Vec<(usize, PolicyKind)> = (0..args.trials)
         .flat_map(|t| policies.iter().map(move |&p| (t, p)))
         .collect();
-    let results: Vec<(usize, PolicyKind, Result<Outcome, Failure>)> = pool.install(|| {
+    // Each mission is reduced to its row as soon as it ends; only trial 0's missions, which
+    // `paths.png` draws, are kept whole, so memory does not grow with `--trials`.
+    type Done = Result<(LabTrial, Option<Outcome>), Failure>;
+    let results: Vec<Done> = pool.install(|| {
         jobs.par_iter()
             .map(|&(t, p)| {
                 let r = fly(&file, p, args.seed, marslab::trial_seed(args.seed, t), None);
                 bar.inc(1);
-                (t, p, r)
+                r.map(|o| (LabTrial::of(t, p, &o), (t == 0).then_some(o)))
             })
             .collect()
     });
     bar.finish_and_clear();
     let mut rows: Vec<LabTrial> = Vec::new();
     let mut first_trial: Vec<(PolicyKind, Outcome)> = Vec::new();
-    for (trial, policy, r) in results {
-        let o = r?;
-        let (cameras, uvs) = sensor_counts(&o.log);
-        rows.push(LabTrial {
-            trial,
-            policy,
-            info_gain: o.log.info_gain(),
-            recognition: o.recognition,
-            recognition_reachable: o.recognition_reachable,
-            reachable_share: o.reachable_share,
-            collisions: o.collisions,
-            spent: o.log.spent,
-            end: end_text(&o.log.end),
-            camera_actions: cameras,
-            uv_actions: uvs,
-            cells_visited: {
-                let mut cells: Vec<(i32, i32)> = std::iter::once(o.log.start)
-                    .chain(o.log.steps.iter().map(|s| s.to))
-                    .map(|p| (p.x, p.y))
-                    .collect();
-                cells.sort_unstable();
-                cells.dedup();
-                cells.len()
-            },
-            rocks_registered: o.log.rocks_known,
-        });
-        if trial == 0 {
-            first_trial.push((policy, o));
+    for r in results {
+        let (row, kept) = r?;
+        if let Some(o) = kept {
+            first_trial.push((row.policy, o));
         }
+        rows.push(row);
     }
     write_planners_png(
         &args.out.join("paths.png"),
@@ -920,4 +900,32 @@ struct LabTrial {
     /// Distinct lattice cells the rover stood on, its start included.
     cells_visited: usize,
     rocks_registered: usize,
+}
+
+impl LabTrial {
+    /// The row of trial `trial` of `policy`, from its mission.
+    fn of(trial: usize, policy: PolicyKind, o: &Outcome) -> Self {
+        let (cameras, uvs) = sensor_counts(&o.log);
+        let mut cells: Vec<(i32, i32)> = std::iter::once(o.log.start)
+            .chain(o.log.steps.iter().map(|s| s.to))
+            .map(|p| (p.x, p.y))
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        Self {
+            trial,
+            policy,
+            info_gain: o.log.info_gain(),
+            recognition: o.recognition,
+            recognition_reachable: o.recognition_reachable,
+            reachable_share: o.reachable_share,
+            collisions: o.collisions,
+            spent: o.log.spent,
+            end: end_text(&o.log.end),
+            camera_actions: cameras,
+            uv_actions: uvs,
+            cells_visited: cells.len(),
+            rocks_registered: o.log.rocks_known,
+        }
+    }
 }
