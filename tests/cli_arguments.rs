@@ -90,6 +90,10 @@ fn numeric_flags_out_of_range_exit_with_two_and_name_the_flag() {
             "--depth",
         ),
         (
+            &["perceive", "train", "x", "--out", "m.json", "--jobs", "0"],
+            "--jobs",
+        ),
+        (
             &["dataset", "eval", "x.mcap", "--gsd-mm", "inf"],
             "--gsd-mm",
         ),

@@ -5,13 +5,47 @@
 //! drawn from a trial seed, and the lab's location types on the mission's lattice as the ground
 //! truth of the recognition score.
 
-use autonomy::mission::{MissionConfig, MissionError, MissionSetup, MissionSite};
+use autonomy::mission::{
+    MissionConfig, MissionConfigError, MissionError, MissionSetup, MissionSite,
+};
 use autonomy::occupancy::KeepOut;
 use hal::Pose2;
 use knowledge::{mars_network, BifError};
 use planning::{derive_seed, PlanRng};
 use rand::SeedableRng;
 use simrover::{LocationType, MarsLab, SimConfig, SimError};
+
+/// A mission file: the mission's settings (`[mission]`) and the simulated lab's (`[sim]`), what
+/// `continuum mission --config`, `experiment marslab --config`, `sim-bridge` and the lab's
+/// examples read. Read it with `autonomy::settings::from_toml_over_defaults`, so that a table or
+/// a key left out keeps its default.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionFile {
+    /// Budget, costs, planner, drive and perception.
+    pub mission: MissionConfig,
+    /// The simulated Mars Lab.
+    pub sim: SimConfig,
+}
+
+/// A mission file whose settings cannot work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MissionFileError {
+    /// A `[mission]` key.
+    #[error(transparent)]
+    Mission(#[from] MissionConfigError),
+    /// A `[sim]` key.
+    #[error("`sim`: {0}")]
+    Sim(String),
+}
+
+impl MissionFile {
+    /// Checks both tables before any work; the error names the key.
+    pub fn validate(&self) -> Result<(), MissionFileError> {
+        self.mission.validate()?;
+        self.sim.validate().map_err(MissionFileError::Sim)
+    }
+}
 
 /// Why a lab mission cannot be built.
 #[derive(Debug, thiserror::Error)]

@@ -6,17 +6,14 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, Context as _};
-use autonomy::mission::{
-    run_mission_observed, MissionConfig, MissionEnd, MissionLog, MissionSetup, StepRecord,
-};
+use autonomy::mission::{run_mission_observed, MissionEnd, MissionLog, MissionSetup, StepRecord};
 use clap::Args;
 use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
 use marslab::LabMission;
 use planning::derive_seed;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use simrover::{LocationType, SimConfig};
+use simrover::LocationType;
 use studies::experiment::p_text;
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
 use studies::stats::{paired_comparison, summary};
@@ -28,15 +25,7 @@ use crate::report::{
     BoxGroup, MissionPicture, PlannerRun, Track,
 };
 
-/// A mission file: the mission's settings and the simulated lab's.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct MissionFile {
-    /// Budget, costs, planner, drive and perception.
-    pub mission: MissionConfig,
-    /// The simulated Mars Lab.
-    pub sim: SimConfig,
-}
+pub use marslab::MissionFile;
 
 /// Reads a mission file over the embedded defaults (a key left out keeps its default value, even
 /// inside a table the file gives); unknown keys name the file.
@@ -48,17 +37,6 @@ pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
     file.validate()
         .with_context(|| format!("configuration {}", path.display()))?;
     Ok(file)
-}
-
-impl MissionFile {
-    /// Checks both tables before any work; the error names the key.
-    pub fn validate(&self) -> anyhow::Result<()> {
-        self.mission.validate()?;
-        self.sim
-            .validate()
-            .map_err(|e| anyhow::anyhow!("`sim`: {e}"))?;
-        Ok(())
-    }
 }
 
 #[derive(Debug, Args)]

@@ -6,7 +6,7 @@ mod config;
 mod executive;
 mod registry;
 
-pub use config::{CameraModelConfig, MissionConfig};
+pub use config::{CameraModelConfig, MissionConfig, MissionConfigError};
 pub use executive::{
     perceive_frame, run_mission, run_mission_observed, HardwareFailure, MissionEnd, MissionError,
     MissionLog, MissionSetup, MissionSite, MissionTimings, Perceived, StepNote, StepRecord,

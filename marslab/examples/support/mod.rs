@@ -2,25 +2,19 @@
 
 use autonomy::mission::MissionConfig;
 use autonomy::settings::from_toml_over_defaults;
+use marslab::MissionFile;
 use simrover::SimConfig;
 
-/// The `[mission]` and `[sim]` tables of the mission file named by `MISSION` (either table may
-/// be left out, and a key left out keeps its default, as in `continuum mission --config`), or
-/// the embedded defaults when `MISSION` is not set.
+/// The `[mission]` and `[sim]` tables of the mission file named by `MISSION`, read as
+/// `continuum mission --config` reads it (either table may be left out, and a key left out keeps
+/// its default), or the embedded defaults when `MISSION` is not set.
 pub fn mission_and_lab() -> (MissionConfig, SimConfig) {
     let Ok(path) = std::env::var("MISSION") else {
         return (MissionConfig::default(), SimConfig::default());
     };
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("reading {path}: {e}"));
-    let file: toml::Table = toml::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let table = |key: &str| {
-        file.get(key)
-            .map(|t| toml::to_string(t).unwrap_or_else(|e| panic!("{path}: [{key}]: {e}")))
-            .unwrap_or_default()
-    };
-    (
-        from_toml_over_defaults(&table("mission"))
-            .unwrap_or_else(|e| panic!("{path}: [mission]: {e}")),
-        from_toml_over_defaults(&table("sim")).unwrap_or_else(|e| panic!("{path}: [sim]: {e}")),
-    )
+    let file: MissionFile =
+        from_toml_over_defaults(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
+    file.validate().unwrap_or_else(|e| panic!("{path}: {e}"));
+    (file.mission, file.sim)
 }
