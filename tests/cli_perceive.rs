@@ -198,6 +198,33 @@ fn perceive_train_learns_the_same_model_on_any_number_of_threads() {
         serde_json::from_str(&std::fs::read_to_string(out.join("eval.json")).unwrap()).unwrap();
     let iou = report["pixel_iou"].as_f64().unwrap();
     assert!(iou > 0.5, "IoU {iou} with the model trained on four frames");
+    // Frames of one scene (their names share their first digits) cannot be held out of each
+    // other: the model is trained and the evaluation skipped, with a word.
+    let scene = dir.join("scene");
+    std::fs::create_dir_all(&scene).unwrap();
+    for name in ["s70a", "s70b"] {
+        std::fs::copy(set.join("f50.png"), scene.join(format!("{name}.png"))).unwrap();
+        std::fs::copy(
+            set.join("f50.mask.png"),
+            scene.join(format!("{name}.mask.png")),
+        )
+        .unwrap();
+    }
+    let (code, stdout, stderr) = continuum(&[
+        "perceive",
+        "train",
+        s(&scene),
+        "--out",
+        s(&dir.join("scene.json")),
+        "--rounds",
+        "4",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("no held-out evaluation") && !stdout.contains("fold held-out"),
+        "{stdout}"
+    );
+    assert!(dir.join("scene.json").exists());
     // A corrupt frame in a set is named, with exit code 2, whatever the thread it was read on.
     std::fs::write(set.join("f52.png"), b"\x89PNG\r\n\x1a\ntruncated").unwrap();
     let (code, _, stderr) = continuum(&[

@@ -161,11 +161,27 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
         sets.len()
     )
     .runtime()?;
+    // A fold holds whole scenes, so there are at most as many folds as scenes; with one scene
+    // nothing can be held out.
+    let mut scenes: Vec<(usize, String)> = frames
+        .iter()
+        .map(|f| (f.set, group_key(&f.image.name)))
+        .collect();
+    scenes.sort();
+    scenes.dedup();
     let folds = if args.folds >= 2 {
-        args.folds.min(frames.len())
+        args.folds.min(scenes.len())
     } else {
         0
     };
+    if args.folds >= 2 && folds < 2 {
+        writeln!(
+            out,
+            "no held-out evaluation: the frames are of one scene (names sharing their first digits)"
+        )
+        .runtime()?;
+    }
+    let folds = if folds < 2 { 0 } else { folds };
     let fold_of = assign_folds(&frames, folds.max(1));
     let names: Vec<String> = sets.iter().map(|s| s.dir.display().to_string()).collect();
     let trained_on = format!(
