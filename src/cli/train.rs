@@ -34,19 +34,24 @@ fn group_key(name: &str) -> String {
     }
 }
 
-/// The fold of every frame: groups (per set, by [`group_key`]) dealt round-robin in name order.
-fn assign_folds(frames: &[Frame], folds: usize) -> Vec<usize> {
-    let mut groups: Vec<(usize, String)> = frames
+/// The scenes of the frames, per set, by [`group_key`], sorted and each once.
+fn scenes(frames: &[Frame]) -> Vec<(usize, String)> {
+    let mut scenes: Vec<(usize, String)> = frames
         .iter()
         .map(|f| (f.set, group_key(&f.image.name)))
         .collect();
-    groups.sort();
-    groups.dedup();
+    scenes.sort();
+    scenes.dedup();
+    scenes
+}
+
+/// The fold of every frame: its scene's place in `scenes` dealt round-robin over `folds`.
+fn assign_folds(frames: &[Frame], scenes: &[(usize, String)], folds: usize) -> Vec<usize> {
     frames
         .iter()
         .map(|f| {
             let key = (f.set, group_key(&f.image.name));
-            groups.binary_search(&key).unwrap_or(0) % folds
+            scenes.binary_search(&key).unwrap_or(0) % folds
         })
         .collect()
 }
@@ -163,26 +168,20 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
     .runtime()?;
     // A fold holds whole scenes, so there are at most as many folds as scenes; with one scene
     // nothing can be held out.
-    let mut scenes: Vec<(usize, String)> = frames
-        .iter()
-        .map(|f| (f.set, group_key(&f.image.name)))
-        .collect();
-    scenes.sort();
-    scenes.dedup();
-    let folds = if args.folds >= 2 {
-        args.folds.min(scenes.len())
-    } else {
-        0
+    let scenes = scenes(&frames);
+    let folds = match args.folds {
+        0 | 1 => 0,
+        _ if scenes.len() < 2 => {
+            writeln!(
+                out,
+                "no held-out evaluation: the frames are of one scene (names sharing their first digits)"
+            )
+            .runtime()?;
+            0
+        }
+        asked => asked.min(scenes.len()),
     };
-    if args.folds >= 2 && folds < 2 {
-        writeln!(
-            out,
-            "no held-out evaluation: the frames are of one scene (names sharing their first digits)"
-        )
-        .runtime()?;
-    }
-    let folds = if folds < 2 { 0 } else { folds };
-    let fold_of = assign_folds(&frames, folds.max(1));
+    let fold_of = assign_folds(&frames, &scenes, folds.max(1));
     let names: Vec<String> = sets.iter().map(|s| s.dir.display().to_string()).collect();
     let trained_on = format!(
         "{} frames ({superpixels} superpixels) of {}; {} rounds of depth {}",
@@ -222,13 +221,15 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
             .collect()
     });
     bar.finish_and_clear();
-    let mut by_frame: Vec<(usize, perception::ImageScore)> = Vec::new();
-    let mut model = None;
-    for job in jobs {
-        let (fitted, scores) = job?;
-        by_frame.extend(scores);
-        model = Some(fitted);
-    }
+    let mut jobs = jobs
+        .into_iter()
+        .collect::<Result<Vec<Trained>, Failure>>()?;
+    // The last job is the model of every frame; the others hold the held-out scores.
+    let Some((model, _)) = jobs.pop() else {
+        return Err(anyhow::anyhow!("no model was trained")).runtime();
+    };
+    let mut by_frame: Vec<(usize, perception::ImageScore)> =
+        jobs.into_iter().flat_map(|(_, scores)| scores).collect();
     if folds > 0 {
         by_frame.sort_by_key(|(i, _)| *i);
         let mut per_set: Vec<Vec<perception::ImageScore>> = vec![Vec::new(); sets.len()];
@@ -246,10 +247,6 @@ pub(super) fn train(args: &TrainArgs) -> Result<(), Failure> {
             .runtime()?;
         }
     }
-    // The last job is the model of every frame.
-    let Some(model) = model else {
-        return Err(anyhow::anyhow!("no model was trained")).runtime();
-    };
     let json = serde_json::to_string(&model).runtime()?;
     std::fs::write(&args.out, json)
         .with_context(|| format!("writing {}", args.out.display()))
