@@ -10,6 +10,7 @@ use hal::Stamped;
 use hal::{
     ArmCamera, CameraModel, Clock, Frame, HalError, Localization, OmniDrive, Pose2, Twist2, UvLamp,
 };
+use rayon::prelude::*;
 use simrover::{MarsLab, SimConfig};
 use studies::mars::{MarsPolicy, PolicyKind, Sensor};
 
@@ -82,12 +83,21 @@ fn the_same_seed_gives_the_same_mission() {
 fn fifty_seeded_missions_with_faults_never_collide_or_overspend() {
     let config = MissionConfig::default();
     let sim = faulty();
+    // Each planner, so that the pruning in MCTS's tree and rollouts is held to it too. The
+    // missions are independent (each seeds its own lab and planner), so they run side by side.
+    let missions: Vec<(u64, MissionLog, usize)> = (0..50u64)
+        .into_par_iter()
+        .map(|seed| {
+            let policy =
+                [PolicyKind::Random, PolicyKind::Greedy, PolicyKind::Mcts][seed as usize % 3];
+            let (log, collisions) = mission(&sim, &config, policy, 100 + seed);
+            (seed, log, collisions)
+        })
+        .collect();
     let mut ended_early = 0;
-    for seed in 0..50 {
-        // Each planner, so that the pruning in MCTS's tree and rollouts is held to it too.
-        let policy = [PolicyKind::Random, PolicyKind::Greedy, PolicyKind::Mcts][seed as usize % 3];
-        let (log, collisions) = mission(&sim, &config, policy, 100 + seed);
-        check(&log, collisions, config.budget);
+    for (seed, log, collisions) in &missions {
+        let (seed, collisions) = (*seed, *collisions);
+        check(log, collisions, config.budget);
         match &log.end {
             MissionEnd::BudgetSpent => {}
             // Recoverable faults end a mission only by piling up: `max_failed_actions` actions
