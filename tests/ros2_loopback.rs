@@ -64,7 +64,8 @@ fn bridge_and_rover(
 #[test]
 fn a_mission_across_two_processes_over_dds_matches_the_in_process_one() {
     let dir = temp_dir("loop");
-    let domain = (60 + std::process::id() % 50).to_string();
+    // Domains 130 to 231 are this file's (`hal/tests/ros2.rs` takes 10 to 129): one range per test.
+    let domain = (130 + std::process::id() % 25).to_string();
     let exe = env!("CARGO_BIN_EXE_continuum");
     let local = dir.join("local");
     let status = Command::new(exe)
@@ -181,7 +182,7 @@ fn the_example_rover_file_parses_and_a_missing_rover_is_a_clear_error() {
 #[test]
 fn over_the_lamp_service_a_lamp_that_never_lights_is_refused_until_the_mission_ends_clearly() {
     let dir = temp_dir("service");
-    let domain = (110 + std::process::id() % 50).to_string();
+    let domain = (155 + std::process::id() % 25).to_string();
     // The bridge's lamp never lights: each switch-on is answered `success: false`.
     let file = dir.join("rover.toml");
     std::fs::write(
@@ -291,7 +292,7 @@ fn rocks_are_registered_through_the_rovers_own_camera_not_the_simulated_one() {
     let dir = temp_dir("camera");
     // Its own range of domains: the lamp-service test, which may run at the same time, has
     // 110 to 159.
-    let domain = (160 + std::process::id() % 50).to_string();
+    let domain = (180 + std::process::id() % 25).to_string();
     let bridge_file = dir.join("bridge.toml");
     std::fs::write(
         &bridge_file,

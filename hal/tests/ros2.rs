@@ -16,10 +16,12 @@ use hal::{
     UvLamp,
 };
 
-/// A domain of its own per test, so that tests running at once do not hear each other.
+/// A domain of its own per test, so that tests running at once do not hear each other: these
+/// tests take domains 10 to 129, `tests/ros2_loopback.rs` 130 to 231, and a test runner may run
+/// both files side by side.
 fn config(offset: u16) -> Ros2Config {
     Ros2Config {
-        domain_id: 100 + (std::process::id() % 30) as u16 + offset * 30,
+        domain_id: 50 + (std::process::id() % 20) as u16 + offset * 20,
         image_timeout_s: 5.0,
         pose_timeout_s: 0.5,
         watchdog_s: 0.3,
@@ -95,7 +97,7 @@ fn frames_and_poses_arrive_checked_and_malformed_ones_are_refused() {
 fn every_malformed_frame_between_captures_is_counted() {
     let cfg = Ros2Config {
         // A domain no other test here uses.
-        domain_id: 10 + (std::process::id() % 30) as u16,
+        domain_id: 10 + (std::process::id() % 20) as u16,
         ..config(0)
     };
     let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
@@ -279,7 +281,7 @@ fn header_stamps_age_poses_and_poses_in_another_frame_are_refused() {
         pose_stamp: hal::ros2::PoseStamp::Header,
         pose_timeout_s: 5.0,
         // A domain no other test here uses.
-        domain_id: 40 + (std::process::id() % 30) as u16,
+        domain_id: 30 + (std::process::id() % 20) as u16,
         ..config(0)
     };
     let mut device = Ros2Device::serve(cfg.clone(), "test_device").unwrap();
