@@ -95,9 +95,8 @@ fn fifty_seeded_missions_with_faults_never_collide_or_overspend() {
         })
         .collect();
     let mut ended_early = 0;
-    for (seed, log, collisions) in &missions {
-        let (seed, collisions) = (*seed, *collisions);
-        check(log, collisions, config.budget);
+    for (seed, log, collisions) in missions {
+        check(&log, collisions, config.budget);
         match &log.end {
             MissionEnd::BudgetSpent => {}
             // Recoverable faults end a mission only by piling up: `max_failed_actions` actions

@@ -1,8 +1,8 @@
 //! Where an MVP mission's information gain sits, for Greedy and iMCTS on the same maps: in the
-//! cells the spectrometer read, in the cells the camera's kernel reached (within two cells of the
-//! path), and in the cells nothing observed, whose `W` moves only with the average of the learned
-//! `P(W | T)` rows. With the rows' sharpness (their diagonal entries, best first) and how the
-//! readings fall on the map's true terrain classes, per map if asked.
+//! cells the spectrometer read, in the cells the camera's kernel reached from the path (two cells
+//! by default), and in the cells nothing observed, whose `W` moves only with the average of the
+//! learned `P(W | T)` rows. With the rows' sharpness (their diagonal entries, best first) and how
+//! the readings fall on the map's true terrain classes, per map if asked.
 //!
 //! Each map's sensor noise and planner seeds are derived from the seed and the map alone, so the
 //! two planners face the same noise stream (not the study's seeds: `experiment mvp` derives its
@@ -24,7 +24,7 @@ struct Anatomy {
     gain: f64,
     /// Gain in the cells the spectrometer read.
     read: f64,
-    /// Gain in the other cells within two cells of the path.
+    /// Gain in the other cells the camera's kernel reaches from the path.
     covered: f64,
     /// Gain in the cells beyond.
     unseen: f64,
@@ -69,12 +69,10 @@ fn anatomy(
             a.visited[usize::from(world.terrain()[c])] += 1;
         }
         let (cx, cy) = (c as i32 % g, c as i32 / g);
-        for dy in -2..=2 {
-            for dx in -2..=2 {
-                let (x, y) = (cx + dx, cy + dy);
-                if (0..g).contains(&x) && (0..g).contains(&y) && dx * dx + dy * dy <= 4 {
-                    near[(y * g + x) as usize] = true;
-                }
+        for &(dx, dy, _) in setting.kernel.offsets() {
+            let (x, y) = (cx + dx, cy + dy);
+            if (0..g).contains(&x) && (0..g).contains(&y) {
+                near[(y * g + x) as usize] = true;
             }
         }
     }
