@@ -286,12 +286,13 @@ fn ros_domain_id_is_honoured_when_the_flag_and_the_file_are_silent() {
 /// The rover's camera differs from the simulated one of the rover file (`[sim.camera]`, the
 /// default): the bridge's camera looks 0.15 m further ahead and 0.05 m to the left, and the rover
 /// file says so in `[ros2.camera]`. Rocks must be registered where they are, which only the
-/// rover's own camera geometry gives: with `[sim.camera]` each would be 0.16 m off.
+/// rover's own camera geometry gives: with `[sim.camera]` each would be 0.16 m off (in one run
+/// 10 of 32 registered rocks still fell within 0.03 m of some true rock, against 37 of 38 with
+/// the rover's own camera).
 #[test]
 fn rocks_are_registered_through_the_rovers_own_camera_not_the_simulated_one() {
     let dir = temp_dir("camera");
-    // Its own range of domains: the lamp-service test, which may run at the same time, has
-    // 110 to 159.
+    // Its own range of domains, 180 to 204: the other tests here take 130 to 179 and 227 to 231.
     let domain = (180 + std::process::id() % 25).to_string();
     let bridge_file = dir.join("bridge.toml");
     std::fs::write(
@@ -328,19 +329,25 @@ fn rocks_are_registered_through_the_rovers_own_camera_not_the_simulated_one() {
     let registered = doc["rock_positions_m"].as_array().unwrap();
     assert!(registered.len() >= 3, "{doc}");
     let lab = simrover::MarsLab::new(simrover::SimConfig::default(), 1).unwrap();
-    let mut worst: f64 = 0.0;
-    for p in registered {
-        let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
-        let nearest = lab
-            .rocks()
-            .iter()
-            .map(|r| (r.centre_m.0 - x).hypot(r.centre_m.1 - y) - r.radius_m)
-            .fold(f64::INFINITY, f64::min);
-        worst = worst.max(nearest);
-    }
+    // How far each registered rock lies outside the nearest true one (negative: inside it).
+    let outside: Vec<f64> = registered
+        .iter()
+        .map(|p| {
+            let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            lab.rocks()
+                .iter()
+                .map(|r| (r.centre_m.0 - x).hypot(r.centre_m.1 - y) - r.radius_m)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    // A segmentation may now and then take a pebble or a shadow for a rock (one of 38 in one
+    // run), wherever the camera is; a wrong camera geometry moves every rock instead.
+    let placed = outside.iter().filter(|&&d| d <= 0.03).count();
     assert!(
-        worst <= 0.03,
-        "a registered rock lies {worst:.3} m outside the nearest true rock: {doc}"
+        placed * 10 >= registered.len() * 9,
+        "only {placed} of {} registered rocks lie within 0.03 m of a true rock \
+         (outside by {outside:.3?} m): {doc}",
+        registered.len()
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
