@@ -76,12 +76,10 @@ pub fn box_plot_png(
             path.display()
         )
     })?;
-    let root = BitMapBackend::new(path, SIZE_PX).into_drawing_area();
-    draw(&root, title, x_label, y_label, &layout)
-        .with_context(|| format!("drawing box plot {}", path.display()))?;
-    root.present()
-        .with_context(|| format!("writing box plot PNG {}", path.display()))?;
-    Ok(())
+    super::draw_png(path, SIZE_PX, |root| {
+        draw(root, title, x_label, y_label, &layout)
+            .with_context(|| format!("drawing box plot {}", path.display()))
+    })
 }
 
 /// Registers the embedded font with plotters, once per process.
@@ -534,11 +532,7 @@ mod tests {
         // A blank white image of the same size is about 10 kB, the sample plot about 39 kB; the
         // pixel-level check of what is drawn is `each_series_is_drawn_in_its_own_colour`.
         let blank_path = dir.join("blank.png");
-        {
-            let root = BitMapBackend::new(&blank_path, SIZE_PX).into_drawing_area();
-            root.fill(&WHITE).unwrap();
-            root.present().unwrap();
-        }
+        crate::report::draw_png(&blank_path, SIZE_PX, |root| Ok(root.fill(&WHITE)?)).unwrap();
         let blank = std::fs::metadata(&blank_path).unwrap().len();
         assert!(
             bytes.len() as u64 > 2 * blank,

@@ -46,73 +46,72 @@ pub fn log_x_lines_png(
         }
     }
     let width = 600 * panels.len().max(1) as u32;
-    let root = BitMapBackend::new(path, (width, 450)).into_drawing_area();
-    root.fill(&WHITE)
-        .with_context(|| format!("drawing {}", path.display()))?;
-    let areas = root.split_evenly((1, panels.len().max(1)));
-    for (panel, area) in panels.iter().zip(&areas) {
-        let finite = |&(x, y): &(f64, f64)| x.is_finite() && x > 0.0 && y.is_finite();
-        let points: Vec<(f64, f64)> = panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().copied().filter(finite))
-            .collect();
-        if points.is_empty() {
-            return Err(anyhow!(
-                "line plot {}: panel `{}` has no point to draw",
-                path.display(),
-                panel.title
-            ));
-        }
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(x, y) in &points {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        let pad = ((y1 - y0) * 0.1).max(1e-6);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&panel.title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d((x0 / 1.5..x1 * 1.5).log_scale(), (y0 - pad)..(y1 + pad))
+    super::draw_png(path, (width, 450), |root| {
+        root.fill(&WHITE)
             .with_context(|| format!("drawing {}", path.display()))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 13))
-            .draw()
-            .with_context(|| format!("drawing {}", path.display()))?;
-        for s in &panel.series {
-            let i = names.iter().position(|n| *n == s.name).unwrap_or(0);
-            let colour = PALETTE[i % PALETTE.len()];
-            let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (panel, area) in panels.iter().zip(&areas) {
+            let finite = |&(x, y): &(f64, f64)| x.is_finite() && x > 0.0 && y.is_finite();
+            let points: Vec<(f64, f64)> = panel
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter().copied().filter(finite))
+                .collect();
+            if points.is_empty() {
+                return Err(anyhow!(
+                    "line plot {}: panel `{}` has no point to draw",
+                    path.display(),
+                    panel.title
+                ));
+            }
+            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+            for &(x, y) in &points {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+            let pad = ((y1 - y0) * 0.1).max(1e-6);
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(55)
+                .build_cartesian_2d((x0 / 1.5..x1 * 1.5).log_scale(), (y0 - pad)..(y1 + pad))
+                .with_context(|| format!("drawing {}", path.display()))?;
             chart
-                .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-                .with_context(|| format!("drawing {}", path.display()))?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .label_style((FONT, 13))
+                .draw()
+                .with_context(|| format!("drawing {}", path.display()))?;
+            for s in &panel.series {
+                let i = names.iter().position(|n| *n == s.name).unwrap_or(0);
+                let colour = PALETTE[i % PALETTE.len()];
+                let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                    .with_context(|| format!("drawing {}", path.display()))?
+                    .label(s.name.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
+                chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, colour.filled())))
+                    .with_context(|| format!("drawing {}", path.display()))?;
+            }
             chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, colour.filled())))
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerRight)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font((FONT, 14))
+                .draw()
                 .with_context(|| format!("drawing {}", path.display()))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()
-            .with_context(|| format!("drawing {}", path.display()))?;
-    }
-    root.present()
-        .with_context(|| format!("writing line plot PNG {}", path.display()))?;
-    Ok(())
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -303,11 +303,8 @@ pub fn timeline_gif(
 fn draw(path: &Path, picture: &MissionPicture, panels: &[Panel<'_>]) -> anyhow::Result<()> {
     ensure_font()?;
     let size = picture_size(picture, panels.len());
-    let root = BitMapBackend::new(path, size).into_drawing_area();
     let what = path.display().to_string();
-    draw_on(&root, &what, picture, panels)?;
-    root.present().with_context(|| format!("writing {what}"))?;
-    Ok(())
+    super::draw_png(path, size, |root| draw_on(root, &what, picture, panels))
 }
 
 /// Draws the panels on `root` (of [`picture_size`]); `what` names the picture in errors.

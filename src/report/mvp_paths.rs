@@ -64,87 +64,87 @@ pub fn mvp_paths_png(path: &Path, picture: &MvpPathsPicture) -> anyhow::Result<(
     let width = (columns * (side + MARGIN) + MARGIN) as u32;
     let height = (40 + rows * (side + CAPTION_H + MARGIN) + 30) as u32;
     let drawing = || format!("drawing {}", path.display());
-    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
-    root.fill(&WHITE).with_context(drawing)?;
-    root.draw_text(
-        &picture.title,
-        &(FONT, 18).into_font().color(&BLACK),
-        (MARGIN, 10),
-    )
-    .with_context(drawing)?;
-    let label = (FONT, 14).into_font();
-    let cells = picture.grid * picture.grid;
-    for (k, panel) in picture.panels.iter().enumerate() {
-        let left = MARGIN + (k % COLUMNS) as i32 * (side + MARGIN);
-        let top = 40 + (k / COLUMNS) as i32 * (side + CAPTION_H + MARGIN) + CAPTION_H;
-        // Cell (x, y) with y up, as the study's maps are drawn.
-        let centre = |c: usize| {
-            let (x, y) = ((c % picture.grid) as i32, (c / picture.grid) as i32);
-            (
-                left + x * CELL_PX + CELL_PX / 2,
-                top + (g - 1 - y) * CELL_PX + CELL_PX / 2,
-            )
-        };
-        root.draw_text(&panel.caption, &label.color(&BLACK), (left, top - 18))
-            .with_context(drawing)?;
-        for c in 0..cells {
-            let colour = picture
-                .terrain
-                .get(c)
-                .map_or(RGBColor(235, 235, 235), |&t| {
-                    TERRAIN_COLOURS[usize::from(t) % 3]
-                });
-            let (cx, cy) = centre(c);
-            let h = CELL_PX / 2;
+    super::draw_png(path, (width, height), |root| {
+        root.fill(&WHITE).with_context(drawing)?;
+        root.draw_text(
+            &picture.title,
+            &(FONT, 18).into_font().color(&BLACK),
+            (MARGIN, 10),
+        )
+        .with_context(drawing)?;
+        let label = (FONT, 14).into_font();
+        let cells = picture.grid * picture.grid;
+        for (k, panel) in picture.panels.iter().enumerate() {
+            let left = MARGIN + (k % COLUMNS) as i32 * (side + MARGIN);
+            let top = 40 + (k / COLUMNS) as i32 * (side + CAPTION_H + MARGIN) + CAPTION_H;
+            // Cell (x, y) with y up, as the study's maps are drawn.
+            let centre = |c: usize| {
+                let (x, y) = ((c % picture.grid) as i32, (c / picture.grid) as i32);
+                (
+                    left + x * CELL_PX + CELL_PX / 2,
+                    top + (g - 1 - y) * CELL_PX + CELL_PX / 2,
+                )
+            };
+            root.draw_text(&panel.caption, &label.color(&BLACK), (left, top - 18))
+                .with_context(drawing)?;
+            for c in 0..cells {
+                let colour = picture
+                    .terrain
+                    .get(c)
+                    .map_or(RGBColor(235, 235, 235), |&t| {
+                        TERRAIN_COLOURS[usize::from(t) % 3]
+                    });
+                let (cx, cy) = centre(c);
+                let h = CELL_PX / 2;
+                root.draw(&Rectangle::new(
+                    [(cx - h, cy - h), (cx + h, cy + h)],
+                    colour.filled(),
+                ))
+                .with_context(drawing)?;
+            }
+            let pts: Vec<(i32, i32)> = panel
+                .path
+                .iter()
+                .filter(|&&c| c < cells)
+                .map(|&c| centre(c))
+                .collect();
+            root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
+                .with_context(drawing)?;
+            for (c, &n) in readings_per_cell(&panel.path, cells).iter().enumerate() {
+                if n > 0 {
+                    let r = (3 + 2 * n as i32).min(CELL_PX / 2);
+                    root.draw(&Circle::new(centre(c), r, RGBColor(200, 30, 40).filled()))
+                        .with_context(drawing)?;
+                }
+            }
+            if let Some(&first) = pts.first() {
+                root.draw(&Circle::new(first, 5, BLACK.filled()))
+                    .with_context(drawing)?;
+            }
+            if let Some(&last) = pts.last() {
+                root.draw(&Circle::new(last, 5, WHITE.filled()))
+                    .and_then(|_| root.draw(&Circle::new(last, 5, BLACK.stroke_width(2))))
+                    .with_context(drawing)?;
+            }
             root.draw(&Rectangle::new(
-                [(cx - h, cy - h), (cx + h, cy + h)],
-                colour.filled(),
+                [(left, top), (left + side, top + side)],
+                BLACK.stroke_width(1),
             ))
             .with_context(drawing)?;
         }
-        let pts: Vec<(i32, i32)> = panel
-            .path
-            .iter()
-            .filter(|&&c| c < cells)
-            .map(|&c| centre(c))
-            .collect();
-        root.draw(&PathElement::new(pts.clone(), BLACK.stroke_width(2)))
-            .with_context(drawing)?;
-        for (c, &n) in readings_per_cell(&panel.path, cells).iter().enumerate() {
-            if n > 0 {
-                let r = (3 + 2 * n as i32).min(CELL_PX / 2);
-                root.draw(&Circle::new(centre(c), r, RGBColor(200, 30, 40).filled()))
-                    .with_context(drawing)?;
-            }
-        }
-        if let Some(&first) = pts.first() {
-            root.draw(&Circle::new(first, 5, BLACK.filled()))
-                .with_context(drawing)?;
-        }
-        if let Some(&last) = pts.last() {
-            root.draw(&Circle::new(last, 5, WHITE.filled()))
-                .and_then(|_| root.draw(&Circle::new(last, 5, BLACK.stroke_width(2))))
-                .with_context(drawing)?;
-        }
-        root.draw(&Rectangle::new(
-            [(left, top), (left + side, top + side)],
-            BLACK.stroke_width(1),
-        ))
-        .with_context(drawing)?;
-    }
-    let legend = format!(
+        let legend = format!(
         "true terrain: {} (sand), {} (grey), {} (blue); black: path from the start (black dot) to \
          the goal (white dot); red: spectrometer readings, larger where a cell was read again",
         picture.terrain_names[0], picture.terrain_names[1], picture.terrain_names[2]
     );
-    root.draw_text(
-        &legend,
-        &(FONT, 13).into_font().color(&BLACK),
-        (MARGIN, height as i32 - 24),
-    )
-    .with_context(drawing)?;
-    root.present().with_context(drawing)?;
-    Ok(())
+        root.draw_text(
+            &legend,
+            &(FONT, 13).into_font().color(&BLACK),
+            (MARGIN, height as i32 - 24),
+        )
+        .with_context(drawing)?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]
