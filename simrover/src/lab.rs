@@ -409,6 +409,77 @@ impl MarsLab {
     }
 }
 
+/// A frame taken but not yet rendered: the camera's view at one instant and the noise it is
+/// drawn with. [`MarsLab::begin_capture`] makes one; [`MarsLab::render_pending`] renders it on
+/// any lab of the same configuration and seed, so that a real-time loop (the ROS 2 bridge) can
+/// keep stepping the physics and publishing poses while another thread renders.
+#[derive(Debug, Clone)]
+pub struct PendingFrame {
+    view: View,
+    rng: ChaCha8Rng,
+    seed: u64,
+}
+
+impl PendingFrame {
+    /// Capture time, seconds on the lab's clock.
+    pub fn stamp_s(&self) -> f64 {
+        self.view.stamp_s
+    }
+}
+
+impl MarsLab {
+    /// Takes a frame as [`ArmCamera::capture`] does (an injected drop waits
+    /// `faults.frame_timeout_s` and returns `HalError::Timeout`), without rendering it: the
+    /// camera's pose, lamp and time now, and a noise stream drawn from the lab's camera noise.
+    /// The frames differ from `capture`'s in their noise only.
+    pub fn begin_capture(&mut self) -> Result<PendingFrame, HalError> {
+        let f = &self.config.faults;
+        if f.dropped_frame_probability > 0.0
+            && self.fault_rng.random::<f64>() < f.dropped_frame_probability
+        {
+            let after_s = f.frame_timeout_s;
+            self.stats.dropped_frames += 1;
+            self.wait(after_s)?;
+            return Err(HalError::Timeout {
+                what: "arm camera".to_string(),
+                after_s,
+            });
+        }
+        self.stats.frames += 1;
+        Ok(PendingFrame {
+            view: View {
+                pose: self.physics.pose(),
+                stamp_s: self.time_s,
+                uv_on: self.uv_on,
+            },
+            rng: ChaCha8Rng::seed_from_u64(self.camera_rng.random()),
+            seed: self.seed,
+        })
+    }
+
+    /// Renders a frame [`MarsLab::begin_capture`] took, on this lab or a twin of it (the same
+    /// configuration and seed); a frame of another lab is refused.
+    pub fn render_pending(&self, pending: PendingFrame) -> Result<(Frame, FrameTruth), HalError> {
+        if pending.seed != self.seed {
+            return Err(HalError::InvalidCommand {
+                what: "arm camera".to_string(),
+                detail: format!(
+                    "a frame taken in the lab of seed {} cannot be rendered in the lab of seed {}",
+                    pending.seed, self.seed
+                ),
+            });
+        }
+        let mut rng = pending.rng;
+        self.renderer.render(
+            &self.layout,
+            &self.config,
+            &self.camera,
+            pending.view,
+            &mut rng,
+        )
+    }
+}
+
 impl ArmCamera for MarsLab {
     /// Renders the footprint at the true pose with the lamp as it is; an injected drop waits
     /// `faults.frame_timeout_s` and returns `HalError::Timeout`.

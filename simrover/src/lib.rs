@@ -33,7 +33,7 @@ pub use config::{
 };
 pub use error::SimError;
 pub use kinds::{LocationType, RockKind};
-pub use lab::{MarsLab, SimStats};
+pub use lab::{MarsLab, PendingFrame, SimStats};
 pub use map::{
     footprint_colour, location_colour, obstacle_colour, rock_colour, world_to_map_px, POWDER_COLOUR,
 };

@@ -3,7 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
-use hal::{ArmCamera, Frame, Pose2, UvLamp};
+use hal::{ArmCamera, Clock, Frame, Pose2, UvLamp};
 use simrover::{Level, LevelThresholds, MarsLab, SimConfig, OBSTACLE_LABEL};
 
 fn lab(seed: u64) -> MarsLab {
@@ -250,4 +250,70 @@ fn capture_follows_the_lamp_and_records_its_ground_truth() {
     assert!((f.iter().sum::<f64>() - 1.0).abs() < 1e-9);
     let mask = truth.mask_image();
     assert_eq!(mask.dimensions(), (800, 600));
+}
+
+/// A frame taken on the simulation's thread and rendered on a twin of the lab (as the ROS 2
+/// bridge does) shows what `capture` shows, from the same place and time, in other noise.
+#[test]
+fn a_frame_rendered_on_a_twin_of_the_lab_matches_the_captured_one() {
+    let mut sim = lab(3);
+    let twin = lab(3);
+    sim.wait(0.5).unwrap();
+    let pending = sim.begin_capture().unwrap();
+    assert_eq!(pending.stamp_s(), sim.now_s());
+    let (frame, truth) = twin.render_pending(pending.clone()).unwrap();
+    let captured = sim.capture().unwrap();
+    assert_eq!(sim.stats().frames, 2);
+    assert_eq!(frame.stamp_s, captured.stamp_s);
+    assert_eq!(
+        (frame.width, frame.height),
+        (captured.width, captured.height)
+    );
+    let captured_truth = sim.last_frame_truth().unwrap();
+    assert_eq!(truth.pose, captured_truth.pose);
+    assert_eq!(truth.labels, captured_truth.labels);
+    // Only the lighting and sensor noise differ: the pixels correlate like those of two captures
+    // from the same place (0.93 to 0.98 for seed 3), and far better than with a frame from 5 cm
+    // further on (0.74).
+    let correlation = |a: &Frame, b: &Frame| {
+        let n = a.data.len() as f64;
+        let mean = |f: &Frame| f.data.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
+        let (ma, mb) = (mean(a), mean(b));
+        let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+        for (&x, &y) in a.data.iter().zip(&b.data) {
+            let (x, y) = (f64::from(x) - ma, f64::from(y) - mb);
+            ab += x * y;
+            aa += x * x;
+            bb += y * y;
+        }
+        ab / (aa * bb).sqrt()
+    };
+    let again = sim.capture().unwrap();
+    let mut moved = lab(3);
+    let p = moved.true_pose();
+    moved
+        .teleport(Pose2::new(
+            p.x_m + 0.05 * p.theta_rad.cos(),
+            p.y_m + 0.05 * p.theta_rad.sin(),
+            p.theta_rad,
+        ))
+        .unwrap();
+    let elsewhere = moved.capture().unwrap();
+    let (with_twin, noise, shifted) = (
+        correlation(&frame, &captured),
+        correlation(&again, &captured),
+        correlation(&elsewhere, &captured),
+    );
+    assert!(
+        noise > 0.85 && with_twin > 0.85 && shifted < 0.85,
+        "correlation with the capture: twin {with_twin}, a second capture {noise}, 5 cm on {shifted}"
+    );
+    // Rendering the same pending frame twice gives the same frame.
+    assert_eq!(
+        twin.render_pending(pending.clone()).unwrap().0.data,
+        frame.data
+    );
+    // A lab of another seed has other rocks: it refuses the frame.
+    let err = lab(4).render_pending(pending).unwrap_err();
+    assert!(err.to_string().contains("seed 3"), "{err}");
 }

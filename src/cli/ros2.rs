@@ -10,7 +10,7 @@ use autonomy::mission::{MissionConfig, MissionSetup};
 use clap::Args;
 use hal::ros2::msgs::{Header, MapMetaData, OccupancyGrid, Pose, Time};
 use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
-use hal::{ArmCamera as _, Clock as _, Localization as _, OmniDrive as _, UvLamp as _};
+use hal::{Clock as _, Localization as _, OmniDrive as _, UvLamp as _};
 use knowledge::mars_network;
 use marslab::LabMission;
 use planning::derive_seed;
@@ -310,6 +310,24 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
         sim: file.sim.clone(),
     };
     let LabMission { mut lab, start, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    // Frames are rendered on a thread of their own, on a twin of the lab (the same configuration
+    // and seed): a frame takes tens of milliseconds to render, and the physics and the poses must
+    // not wait for it (a stalled loop publishes no pose, and the rover stops on a stale one).
+    let LabMission { lab: twin, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let (to_camera, requests) = std::sync::mpsc::sync_channel::<simrover::PendingFrame>(1);
+    let (to_bridge, rendered) = std::sync::mpsc::channel();
+    let camera = std::thread::Builder::new()
+        .name("sim-bridge-camera".into())
+        .spawn(move || {
+            for pending in requests {
+                let frame = twin.render_pending(pending).map(|(frame, _)| frame);
+                if to_bridge.send(frame).is_err() {
+                    break;
+                }
+            }
+        })
+        .context("starting the camera thread")
+        .runtime()?;
     let mut device = Ros2Device::serve(file.ros2.clone(), "continuum_sim_bridge").runtime()?;
     tracing::info!(
         "serving the simulated Mars Lab (seed {}) on ROS domain {}, rover at ({:.3} m, {:.3} m) facing {:.3} rad",
@@ -324,6 +342,7 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
     let (mut next_pose, mut next_frame) = (lab.now_s(), lab.now_s());
     let sim_start = lab.now_s();
     let mut collisions = lab.collisions();
+    let (mut rendering, mut skipped_frames) = (false, 0u64);
     loop {
         let now = started.elapsed().as_secs_f64();
         if args.duration.is_some_and(|d| now >= d) {
@@ -354,7 +373,25 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
         }
         if sim_now >= next_frame {
             next_frame += 1.0 / args.camera_hz;
-            match lab.capture() {
+            if rendering {
+                // A camera that cannot keep up drops frames: the previous one is still rendering.
+                skipped_frames += 1;
+            } else {
+                match lab.begin_capture() {
+                    Ok(pending) => {
+                        to_camera
+                            .send(pending)
+                            .map_err(|_| anyhow!("the camera thread stopped"))
+                            .runtime()?;
+                        rendering = true;
+                    }
+                    Err(e) => tracing::warn!("camera: {e}"),
+                }
+            }
+        }
+        for frame in rendered.try_iter() {
+            rendering = false;
+            match frame {
                 Ok(frame) => {
                     if let Err(e) = device.publish_image(&frame, frame.stamp_s) {
                         tracing::warn!("camera: {e}");
@@ -377,11 +414,17 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "sim-bridge: {:.1} s served on ROS domain {}, {} collisions",
+        "sim-bridge: {:.1} s served on ROS domain {}, {} collisions, {skipped_frames} frames \
+         skipped while the one before was rendering",
         started.elapsed().as_secs_f64(),
         file.ros2.domain_id,
         lab.collisions()
     )
     .runtime()?;
+    drop(to_camera);
+    camera
+        .join()
+        .map_err(|_| anyhow!("the camera thread failed"))
+        .runtime()?;
     Ok(())
 }
