@@ -433,6 +433,22 @@ impl MarsLab {
     /// camera's pose, lamp and time now, and a noise stream drawn from the lab's camera noise.
     /// The frames differ from `capture`'s in their noise only.
     pub fn begin_capture(&mut self) -> Result<PendingFrame, HalError> {
+        self.drop_frame_if_faulty()?;
+        self.stats.frames += 1;
+        Ok(PendingFrame {
+            view: View {
+                pose: self.physics.pose(),
+                stamp_s: self.time_s,
+                uv_on: self.uv_on,
+            },
+            rng: ChaCha8Rng::seed_from_u64(self.camera_rng.random()),
+            seed: self.seed,
+        })
+    }
+
+    /// The injected frame drop of a capture: with `faults.dropped_frame_probability`, waits
+    /// `faults.frame_timeout_s` and returns `HalError::Timeout`.
+    fn drop_frame_if_faulty(&mut self) -> Result<(), HalError> {
         let f = &self.config.faults;
         if f.dropped_frame_probability > 0.0
             && self.fault_rng.random::<f64>() < f.dropped_frame_probability
@@ -445,16 +461,7 @@ impl MarsLab {
                 after_s,
             });
         }
-        self.stats.frames += 1;
-        Ok(PendingFrame {
-            view: View {
-                pose: self.physics.pose(),
-                stamp_s: self.time_s,
-                uv_on: self.uv_on,
-            },
-            rng: ChaCha8Rng::seed_from_u64(self.camera_rng.random()),
-            seed: self.seed,
-        })
+        Ok(())
     }
 
     /// Renders a frame [`MarsLab::begin_capture`] took, on this lab or a twin of it (the same
@@ -484,18 +491,7 @@ impl ArmCamera for MarsLab {
     /// Renders the footprint at the true pose with the lamp as it is; an injected drop waits
     /// `faults.frame_timeout_s` and returns `HalError::Timeout`.
     fn capture(&mut self) -> Result<Frame, HalError> {
-        let f = &self.config.faults;
-        if f.dropped_frame_probability > 0.0
-            && self.fault_rng.random::<f64>() < f.dropped_frame_probability
-        {
-            let after_s = f.frame_timeout_s;
-            self.stats.dropped_frames += 1;
-            self.wait(after_s)?;
-            return Err(HalError::Timeout {
-                what: "arm camera".to_string(),
-                after_s,
-            });
-        }
+        self.drop_frame_if_faulty()?;
         let view = View {
             pose: self.physics.pose(),
             stamp_s: self.time_s,
