@@ -436,14 +436,19 @@ impl MarsLab {
         self.drop_frame_if_faulty()?;
         self.stats.frames += 1;
         Ok(PendingFrame {
-            view: View {
-                pose: self.physics.pose(),
-                stamp_s: self.time_s,
-                uv_on: self.uv_on,
-            },
+            view: self.view_now(),
             rng: ChaCha8Rng::seed_from_u64(self.camera_rng.random()),
             seed: self.seed,
         })
+    }
+
+    /// What the camera sees now: the true pose, the lab's clock and the lamp.
+    fn view_now(&self) -> View {
+        View {
+            pose: self.physics.pose(),
+            stamp_s: self.time_s,
+            uv_on: self.uv_on,
+        }
     }
 
     /// The injected frame drop of a capture: with `faults.dropped_frame_probability`, waits
@@ -492,16 +497,11 @@ impl ArmCamera for MarsLab {
     /// `faults.frame_timeout_s` and returns `HalError::Timeout`.
     fn capture(&mut self) -> Result<Frame, HalError> {
         self.drop_frame_if_faulty()?;
-        let view = View {
-            pose: self.physics.pose(),
-            stamp_s: self.time_s,
-            uv_on: self.uv_on,
-        };
         let (frame, truth) = self.renderer.render(
             &self.layout,
             &self.config,
             &self.camera,
-            view,
+            self.view_now(),
             &mut self.camera_rng,
         )?;
         self.stats.frames += 1;

@@ -313,7 +313,9 @@ pub fn sim_bridge(args: &BridgeArgs) -> Result<(), Failure> {
     // Frames are rendered on a thread of their own, on a twin of the lab (the same configuration
     // and seed): a frame takes tens of milliseconds to render, and the physics and the poses must
     // not wait for it (a stalled loop publishes no pose, and the rover stops on a stale one).
-    let LabMission { lab: twin, .. } = prepare(&mission_file, args.seed, args.seed).input()?;
+    let twin = simrover::MarsLab::new(file.sim.clone(), args.seed)
+        .map_err(|e| anyhow!("the lab of seed {}: {e}", args.seed))
+        .input()?;
     let (to_camera, requests) = std::sync::mpsc::sync_channel::<simrover::PendingFrame>(1);
     let (to_bridge, rendered) = std::sync::mpsc::channel();
     let camera = std::thread::Builder::new()
