@@ -67,6 +67,27 @@ fn mission_file_errors_name_the_file_and_the_right_key() {
 }
 
 #[test]
+fn a_value_of_the_wrong_type_is_told_once() {
+    let dir = temp_dir("wrong-type");
+    let (code, stderr) = with_config(
+        &dir,
+        &["mission"],
+        "lab_mission.toml",
+        "[mission]\nbudget = \"x\"\n",
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("lab_mission.toml") && stderr.contains("line 2"),
+        "{stderr}"
+    );
+    assert_eq!(
+        stderr.matches("expected u32").count(),
+        1,
+        "the parser's message is printed once: {stderr}"
+    );
+}
+
+#[test]
 fn mvp_study_file_errors_name_the_file_and_the_key() {
     let dir = temp_dir("mvp");
     let args = ["experiment", "mvp", "--maps", "1", "--budgets", "60"];

@@ -16,11 +16,19 @@ use serde::Serialize;
 pub enum SettingsError {
     /// The text is not TOML, has an unknown key, or a value of the wrong type; the message
     /// names the key and, where the parser knows it, the line.
-    #[error("{0}")]
+    #[error(transparent)]
     Toml(#[from] toml::de::Error),
     /// The embedded defaults could not be written as TOML: a defect of the settings type.
     #[error("the default settings cannot be written as TOML: {0}")]
-    Defaults(#[from] toml::ser::Error),
+    Defaults(toml::ser::Error),
+}
+
+// Not `#[from]`: that would also make the error the variant's `source`, and a report of the
+// whole chain would then print its message twice.
+impl From<toml::ser::Error> for SettingsError {
+    fn from(e: toml::ser::Error) -> Self {
+        Self::Defaults(e)
+    }
 }
 
 /// Reads settings of type `C` from TOML text: every key the text gives overrides that key of

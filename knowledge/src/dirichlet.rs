@@ -65,7 +65,15 @@ pub enum DirichletError {
     ParentCount,
     /// The expectation could not be set as the node's table.
     #[error("the learned table was refused: {0}")]
-    Table(#[from] BifError),
+    Table(BifError),
+}
+
+// Not `#[from]`: that would also make the table's error the variant's `source`, and a report of
+// the whole chain would then print its message twice.
+impl From<BifError> for DirichletError {
+    fn from(e: BifError) -> Self {
+        Self::Table(e)
+    }
 }
 
 /// Dirichlet hyper-parameters for every row of one CPT.

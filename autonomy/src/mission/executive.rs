@@ -520,7 +520,7 @@ pub enum HardwareFailure {
     #[error("localisation: non-finite pose")]
     NonFinitePose,
     /// Localisation or a sensor failed beyond recovery.
-    #[error("{0}")]
+    #[error(transparent)]
     Hal(#[from] HalError),
     /// The drive to the start lattice pose failed.
     #[error("driving to the start pose: {0}")]
