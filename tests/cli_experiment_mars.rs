@@ -36,6 +36,19 @@ fn a_small_study_writes_trials_summary_and_plots() {
     }
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("Table infoPval") && md.contains("Table recogPval"));
+    // Three baselines against the reference at each of the two budgets.
+    let resolution = md
+        .split("## Maps to resolve the differences in information gain")
+        .nth(1)
+        .expect("the maps-to-resolve table");
+    assert_eq!(
+        resolution
+            .lines()
+            .filter(|l| l.starts_with("| 16 |"))
+            .count(),
+        3,
+        "{md}"
+    );
     assert!(md.contains("| 16 |"));
     assert!(stdout.contains("24 trials"), "{stdout}");
     for png in ["info_gain.png", "recognition.png"] {

@@ -39,6 +39,7 @@ fn a_small_study_with_a_terrain_prior_writes_tables_iv_to_vi() {
         "tbl:mvpacc-score",
         "tbl:prior1",
         "Experiment 1",
+        "## Maps to resolve the differences in information gain on W",
     ] {
         assert!(md.contains(label), "{label} missing");
     }

@@ -242,3 +242,37 @@ fn a_marslab_trial_replays_as_a_mission() {
         (report.width(), report.height())
     );
 }
+
+#[test]
+fn the_marslab_summary_says_how_many_trials_each_gain_difference_needs() {
+    let study = temp_dir("marslab-resolve");
+    let (code, _, stderr) = continuum(&[
+        "experiment",
+        "marslab",
+        "--trials",
+        "2",
+        "--policies",
+        "random,imcts",
+        "--seed",
+        "3",
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary = std::fs::read_to_string(study.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("Each baseline against imcts")
+            && summary.contains("| gain p | gain d | trials to resolve the gain |"),
+        "{summary}"
+    );
+    // The row of Random: p, d, then "N / M" trials at p < 0.05 and p < 0.01, N < M.
+    let row = summary
+        .split("trials to resolve the gain |")
+        .nth(1)
+        .and_then(|table| table.lines().find(|l| l.starts_with("| random |")))
+        .expect("a row for random");
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let (n, m) = cells[4].split_once(" / ").expect("N / M");
+    let (n, m): (usize, usize) = (n.parse().unwrap(), m.parse().unwrap());
+    assert!(2 <= n && n < m, "{row}");
+}

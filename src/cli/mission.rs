@@ -14,9 +14,9 @@ use marslab::LabMission;
 use planning::derive_seed;
 use rayon::prelude::*;
 use simrover::LocationType;
-use studies::experiment::p_text;
+use studies::experiment::{p_text, RESOLUTION_POWER};
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
-use studies::stats::{paired_comparison, summary};
+use studies::stats::{paired_comparison, pairs_to_resolve, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{read_settings, write_settings, Failure, InputError as _, RuntimeError as _};
@@ -808,16 +808,22 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     }
     if let Some(reference) = studies::mars::reference_policy(&policies) {
         let name = reference.name();
-        md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD):\n\n| Policy | gain p | gain d | recognition p | recognition d |\n|---|---|---|---|---|\n"));
+        md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD; trials to resolve: how many trials a paired t-test needs to find the gain's difference at p < 0.05 and p < 0.01 with {power:.0}% probability, if the difference and its spread measured here are the true ones):\n\n| Policy | gain p | gain d | trials to resolve the gain | recognition p | recognition d |\n|---|---|---|---|---|---|\n", power = RESOLUTION_POWER * 100.0));
         for &p in policies.iter().filter(|p| **p != reference) {
             let g = paired_comparison(&metric(p, gain), &metric(reference, gain));
             let r = paired_comparison(&metric(p, recog), &metric(reference, recog));
             if let (Ok(g), Ok(r)) = (g, r) {
+                let trials = |alpha| {
+                    pairs_to_resolve(g.mean_diff, g.sd_diff, alpha, RESOLUTION_POWER)
+                        .map_or("-".to_string(), |n| n.to_string())
+                };
                 md.push_str(&format!(
-                    "| {} | {} | {:.2} | {} | {:.2} |\n",
+                    "| {} | {} | {:.2} | {} / {} | {} | {:.2} |\n",
                     p.name(),
                     p_text(g.p_two_sided),
                     g.cohens_d,
+                    trials(0.05),
+                    trials(0.01),
                     p_text(r.p_two_sided),
                     r.cohens_d
                 ));

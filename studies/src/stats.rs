@@ -69,6 +69,8 @@ pub struct PairedComparison {
     pub n: usize,
     /// Mean of the paired differences, baseline - reference.
     pub mean_diff: f64,
+    /// Sample standard deviation of the paired differences (n - 1 denominator).
+    pub sd_diff: f64,
     /// t statistic, mean_diff / (sd_diff / sqrt(n)); +-inf when every difference is the same non-zero value.
     pub t: f64,
     /// Degrees of freedom, n - 1.
@@ -158,11 +160,72 @@ pub fn paired_comparison(
     Ok(PairedComparison {
         n,
         mean_diff: diff.mean,
+        sd_diff: diff.sd,
         t,
         df,
         p_two_sided,
         cohens_d,
     })
+}
+
+/// The fewest pairs with which a paired two-sided t-test at level `alpha` would find a true
+/// mean difference `mean_diff`, with paired standard deviation `sd_diff`, with probability
+/// `power`: how many maps a study needs to resolve a difference of the size it measured.
+///
+/// It is the smallest `n` with `sqrt(n) |mean_diff| / sd_diff >= t(1 - alpha / 2, n - 1) +
+/// t(power, n - 1)`, `t(q, df)` the Student quantile: the usual approximation of the noncentral
+/// t's power, within a pair of the exact answer for effects that need ten or more pairs (an
+/// effect of half a standard deviation needs 34 pairs at `alpha` 0.05 and power 0.8, as in
+/// power tables). `None` when there is no difference to find, when an input is not finite or
+/// out of range, or when more than ten million pairs would be needed; `Some(2)` for a difference
+/// without spread.
+pub fn pairs_to_resolve(mean_diff: f64, sd_diff: f64, alpha: f64, power: f64) -> Option<usize> {
+    const MOST: usize = 10_000_000;
+    let valid = mean_diff.is_finite()
+        && sd_diff.is_finite()
+        && sd_diff >= 0.0
+        && alpha > 0.0
+        && alpha < 1.0
+        && power > 0.0
+        && power < 1.0;
+    if !valid || mean_diff == 0.0 {
+        return None;
+    }
+    if sd_diff == 0.0 {
+        return Some(2);
+    }
+    let effect = mean_diff.abs() / sd_diff;
+    let enough = |n: usize| -> bool {
+        let df = (n - 1) as f64;
+        match StudentsT::new(0.0, 1.0, df) {
+            Ok(t) => {
+                (n as f64).sqrt() * effect
+                    >= t.inverse_cdf(1.0 - alpha / 2.0) + t.inverse_cdf(power)
+            }
+            Err(_) => false,
+        }
+    };
+    // The left side grows with n and the right side shrinks: double, then bisect.
+    if enough(2) {
+        return Some(2);
+    }
+    let (mut low, mut high) = (2, 4);
+    while !enough(high) {
+        if high >= MOST {
+            return None;
+        }
+        low = high;
+        high = (high * 2).min(MOST);
+    }
+    while high - low > 1 {
+        let mid = low + (high - low) / 2;
+        if enough(mid) {
+            high = mid;
+        } else {
+            low = mid;
+        }
+    }
+    Some(high)
 }
 
 #[cfg(test)]
@@ -183,6 +246,42 @@ mod tests {
     //     print(repr(float(r.statistic)), repr(float(r.pvalue)), repr(float((a-b).mean())), repr(float(d)))"
     // with A and B the literal arrays of each test (for the n = 50 case, the list comprehensions
     // written in `large_effect_arrays`).
+
+    #[test]
+    fn pairs_to_resolve_matches_power_tables() {
+        // Paired t-test, two-sided alpha 0.05, power 0.8: an effect of half a standard deviation
+        // needs 34 pairs, of 0.8 standard deviations 15, as power tables of the paired test give.
+        assert_eq!(pairs_to_resolve(0.5, 1.0, 0.05, 0.8), Some(34));
+        assert_eq!(pairs_to_resolve(-8.0, 10.0, 0.05, 0.8), Some(15));
+        // The sign does not matter, the scale does not either.
+        assert_eq!(
+            pairs_to_resolve(-5.0, 10.0, 0.05, 0.8),
+            pairs_to_resolve(0.05, 0.1, 0.05, 0.8)
+        );
+        // A stricter level or more power needs more pairs.
+        let base = pairs_to_resolve(0.5, 1.0, 0.05, 0.8).unwrap();
+        assert!(pairs_to_resolve(0.5, 1.0, 0.01, 0.8).unwrap() > base);
+        assert!(pairs_to_resolve(0.5, 1.0, 0.05, 0.95).unwrap() > base);
+        // At the found n the test is strong enough, one pair fewer it is not.
+        let t = |df: f64, q: f64| StudentsT::new(0.0, 1.0, df).unwrap().inverse_cdf(q);
+        let n = pairs_to_resolve(0.3, 1.0, 0.01, 0.8).unwrap();
+        let side =
+            |n: usize| (n as f64).sqrt() * 0.3 - t((n - 1) as f64, 0.995) - t((n - 1) as f64, 0.8);
+        assert!(side(n) >= 0.0 && side(n - 1) < 0.0, "n = {n}");
+    }
+
+    #[test]
+    fn pairs_to_resolve_says_none_where_there_is_nothing_to_find() {
+        assert_eq!(pairs_to_resolve(0.0, 1.0, 0.05, 0.8), None);
+        assert_eq!(pairs_to_resolve(1.0, 0.0, 0.05, 0.8), Some(2));
+        assert_eq!(pairs_to_resolve(f64::NAN, 1.0, 0.05, 0.8), None);
+        assert_eq!(pairs_to_resolve(1.0, -1.0, 0.05, 0.8), None);
+        assert_eq!(pairs_to_resolve(1.0, 1.0, 0.0, 0.8), None);
+        assert_eq!(pairs_to_resolve(1.0, 1.0, 0.05, 1.0), None);
+        // A huge effect needs the fewest pairs a t-test has; a tiny one more than can be run.
+        assert_eq!(pairs_to_resolve(1e6, 1.0, 0.05, 0.8), Some(2));
+        assert_eq!(pairs_to_resolve(1e-6, 1.0, 0.05, 0.8), None);
+    }
 
     #[test]
     fn paired_comparison_matches_scipy_ttest_rel_positive_effect() {

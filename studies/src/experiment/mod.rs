@@ -13,7 +13,9 @@ mod summary;
 mod tests;
 
 pub use driver::{run_trials, Outcome, Study, StudyPlan, StudyPolicy, StudyTrial, Trial, TrialKey};
-pub use report::{p_text, paired_note, Column, ComparisonTable, Report};
+pub use report::{
+    p_text, paired_note, resolution_table, Column, ComparisonTable, Report, RESOLUTION_POWER,
+};
 pub use summary::{
     metric_by_map, reference_policy, summarize, BaselineComparison, BudgetSummary, Metric,
     PolicyFigures,

@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 
 use super::driver::{Study, StudyPlan, StudyPolicy, StudyTrial, Trial};
 use super::summary::{BudgetSummary, Metric};
+use crate::stats::pairs_to_resolve;
 
 /// A study's name, its `trials.csv` columns and its summary.
 pub trait Report: Study {
@@ -96,6 +97,65 @@ pub fn paired_note<P: StudyPolicy>(reference: Option<P>, pairing: &str) -> Strin
          d: Cohen's d = (mean baseline - mean {r}) / pooled SD, pooled SD = sqrt((sd_baseline^2 + sd_{r}^2) / 2); \
          negative d means {r} did better, as in the paper."
     )
+}
+
+/// The power the maps-to-resolve table asks for.
+pub const RESOLUTION_POWER: f64 = 0.8;
+
+/// Appends how many maps would resolve each measured difference in `metric` between a baseline
+/// and the reference: per budget and baseline, the mean paired difference, its standard
+/// deviation and the maps with which a paired t-test would find a difference that size at
+/// p < 0.05 and p < 0.01 with probability [`RESOLUTION_POWER`] ([`pairs_to_resolve`]). Nothing
+/// without a reference or a baseline.
+pub fn resolution_table<P: StudyPolicy>(
+    md: &mut String,
+    summaries: &[BudgetSummary<P>],
+    reference: Option<P>,
+    metric: Metric,
+    caption: &str,
+) {
+    let Some(r) = reference else { return };
+    if summaries.iter().all(|s| s.comparisons.is_empty()) {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "## Maps to resolve the differences in {caption}
+"
+    );
+    let _ = writeln!(
+        md,
+        "How many maps a paired t-test needs to find each difference with {:.0}% probability, \
+         if the difference and the spread measured here are the true ones. Where that is more maps \
+         than this run had, another run of its size may well not find the difference.\n",
+        RESOLUTION_POWER * 100.0
+    );
+    let _ = writeln!(
+        md,
+        "| Budget | Baseline | baseline minus {} | sd of the difference | maps, p < 0.05 | maps, p < 0.01 |\n\
+         |---|---|---|---|---|---|",
+        r.title()
+    );
+    let maps = |c: &crate::stats::PairedComparison, alpha| {
+        pairs_to_resolve(c.mean_diff, c.sd_diff, alpha, RESOLUTION_POWER)
+            .map_or("-".to_string(), |n| n.to_string())
+    };
+    for s in summaries {
+        for c in &s.comparisons {
+            let row = match c.get(metric) {
+                Ok(t) => format!(
+                    "| {:.2} | {:.2} | {} | {} |",
+                    t.mean_diff,
+                    t.sd_diff,
+                    maps(t, 0.05),
+                    maps(t, 0.01)
+                ),
+                Err(_) => "| - | - | - | - |".to_string(),
+            };
+            let _ = writeln!(md, "| {} | {} {row}", s.budget, c.policy.title());
+        }
+    }
+    let _ = writeln!(md);
 }
 
 /// A table of every baseline against the reference, one row per budget.

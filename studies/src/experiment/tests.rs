@@ -271,6 +271,74 @@ fn comparison_tables_print_means_tests_and_dashes_where_a_test_cannot_run() {
 }
 
 #[test]
+fn the_resolution_table_says_how_many_maps_each_difference_needs() {
+    let comparison = |mean_diff: f64, sd_diff: f64| crate::stats::PairedComparison {
+        n: 30,
+        mean_diff,
+        sd_diff,
+        t: mean_diff / (sd_diff / 30f64.sqrt()),
+        df: 29.0,
+        p_two_sided: 0.01,
+        cohens_d: -0.4,
+    };
+    let summaries = vec![BudgetSummary {
+        budget: 100,
+        policies: Vec::new(),
+        comparisons: vec![
+            BaselineComparison {
+                policy: Toy::Alpha,
+                info_gain: Ok(comparison(-5.0, 10.0)),
+                recognition: Ok(comparison(0.0, 1.0)),
+            },
+            BaselineComparison {
+                policy: Toy::Beta,
+                info_gain: Err(crate::stats::StatsError::TooFewPairs { n: 1 }),
+                recognition: Ok(comparison(0.0, 0.0)),
+            },
+        ],
+    }];
+    let mut md = String::new();
+    resolution_table(
+        &mut md,
+        &summaries,
+        Some(Toy::Reference),
+        Metric::InfoGain,
+        "gain",
+    );
+    // Half a standard deviation: 34 maps at p < 0.05 (power tables), more at p < 0.01.
+    let strict = crate::stats::pairs_to_resolve(5.0, 10.0, 0.01, RESOLUTION_POWER).unwrap();
+    assert!(strict > 34);
+    assert!(
+        md.starts_with("## Maps to resolve the differences in gain\n"),
+        "{md}"
+    );
+    assert!(
+        md.contains(&format!(
+            "| 100 | Alpha | -5.00 | 10.00 | 34 | {strict} |\n"
+        )),
+        "{md}"
+    );
+    assert!(md.contains("| 100 | Beta | - | - | - | - |\n"), "{md}");
+    // No difference: nothing to resolve.
+    let mut md = String::new();
+    resolution_table(
+        &mut md,
+        &summaries,
+        Some(Toy::Reference),
+        Metric::Recognition,
+        "recognition",
+    );
+    assert!(
+        md.contains("| 100 | Alpha | 0.00 | 1.00 | - | - |\n"),
+        "{md}"
+    );
+    // Without a reference there is no table.
+    let mut md = String::new();
+    resolution_table(&mut md, &summaries, None, Metric::InfoGain, "gain");
+    assert!(md.is_empty());
+}
+
+#[test]
 fn p_values_print_with_four_decimals_or_one_significant_digit() {
     assert_eq!(p_text(0.0), "<1e-300");
     assert_eq!(p_text(4.2e-7), "4e-7");

@@ -13,8 +13,8 @@ use super::mission::{run_mission, MarsPolicy, PolicyKind};
 use super::rooms::{Walls, WorldKind};
 use super::world::MarsWorld;
 use crate::experiment::{
-    paired_note, reference_policy, run_trials, summarize, BudgetSummary, Column, ComparisonTable,
-    Metric, Outcome, Report, Study, StudyPlan, StudyPolicy, Trial, TrialKey,
+    paired_note, reference_policy, resolution_table, run_trials, summarize, BudgetSummary, Column,
+    ComparisonTable, Metric, Outcome, Report, Study, StudyPlan, StudyPolicy, Trial, TrialKey,
 };
 use planning::{derive_seed, PlanRng};
 
@@ -221,6 +221,13 @@ impl Report for MarsStudy<'_> {
             table.write(&mut md, &summaries, plan, reference);
         }
         means_table(&mut md, &summaries);
+        resolution_table(
+            &mut md,
+            &summaries,
+            reference,
+            Metric::InfoGain,
+            "information gain",
+        );
         md
     }
 }

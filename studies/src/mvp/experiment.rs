@@ -10,8 +10,9 @@ use super::domain::{MvpError, MvpSetting};
 use super::mission::{run_mvp_mission, MvpOutcome, MvpPolicy, MvpPolicyKind};
 use super::world::{MvpWorld, CLASSES};
 use crate::experiment::{
-    p_text, paired_note, reference_policy, run_trials, summarize, BudgetSummary, Column,
-    ComparisonTable, Metric, Outcome, Report, Study, StudyPlan, StudyPolicy, Trial, TrialKey,
+    p_text, paired_note, reference_policy, resolution_table, run_trials, summarize, BudgetSummary,
+    Column, ComparisonTable, Metric, Outcome, Report, Study, StudyPlan, StudyPolicy, Trial,
+    TrialKey,
 };
 use planning::{derive_seed, PlanRng};
 
@@ -225,6 +226,13 @@ impl Report for MvpStudy<'_> {
             };
             table.write(&mut md, &summaries, plan, reference);
         }
+        resolution_table(
+            &mut md,
+            &summaries,
+            reference,
+            Metric::InfoGain,
+            "information gain on W",
+        );
         let priors = self.priors.terrain.is_some() || self.priors.dirichlet.is_some();
         if priors
             && plan.policies.contains(&MvpPolicyKind::Lawnmower)
