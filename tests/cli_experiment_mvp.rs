@@ -49,7 +49,7 @@ fn a_small_study_with_a_terrain_prior_writes_tables_iv_to_vi() {
     // cells of 20 pixels.
     assert!(stdout.contains("paths of map 0 at budget 60"), "{stdout}");
     let paths = image::open(out.join("paths.png")).unwrap();
-    assert_eq!((paths.width(), paths.height()), (1320, 978));
+    assert_eq!((paths.width(), paths.height()), (1320, 977));
 }
 
 #[test]

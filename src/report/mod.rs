@@ -20,6 +20,31 @@ use std::path::Path;
 use anyhow::Context as _;
 use plotters::coord::Shift;
 use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea};
+use plotters::style::FontDesc;
+
+/// Breaks `text` at spaces into lines no wider than `max_px` in `font` (a word wider than that
+/// stands on a line of its own). The font must be registered ([`boxplot::ensure_font`]).
+pub(crate) fn wrap_text(text: &str, font: &FontDesc<'_>, max_px: u32) -> Vec<String> {
+    let width = |s: &str| font.box_size(s).map_or(u32::MAX, |(w, _)| w);
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if line.is_empty() || width(&candidate) <= max_px {
+            line = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut line, word.to_string()));
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
 
 /// Draws a picture of `size` pixels (width, height) with plotters' bitmap backend, then writes it
 /// to `path` as PNG with the `image` crate (plotters' own PNG encoder would build a second,
@@ -50,6 +75,31 @@ pub(crate) fn draw_png(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrapped_text_keeps_every_word_in_order_and_each_line_fits() {
+        boxplot::ensure_font().unwrap();
+        let font = FontDesc::from((boxplot::FONT, 13.0));
+        let text = "true terrain: pavement (sand), transition (grey), wash (blue); black: path \
+                    from the start (black dot) to the goal (white dot); red: spectrometer readings";
+        let whole = font.box_size(text).unwrap().0;
+        let lines = wrap_text(text, &font, whole / 2);
+        assert!(lines.len() >= 2, "{lines:?}");
+        for line in &lines {
+            assert!(font.box_size(line).unwrap().0 <= whole / 2, "{line}");
+        }
+        assert_eq!(
+            lines.join(" "),
+            text.split_whitespace().collect::<Vec<_>>().join(" ")
+        );
+        // Wide enough: one line. A word wider than the limit: a line of its own.
+        assert_eq!(wrap_text(text, &font, whole + 1).len(), 1);
+        assert_eq!(
+            wrap_text("a verylongword b", &font, 1),
+            ["a", "verylongword", "b"]
+        );
+        assert!(wrap_text("   ", &font, 100).is_empty());
+    }
 
     #[test]
     fn a_failed_drawing_writes_nothing_and_an_unwritable_path_is_named() {

@@ -41,6 +41,8 @@ const TERRAIN_COLOURS: [RGBColor; 3] = [
 const CELL_PX: i32 = 20;
 const MARGIN: i32 = 30;
 const CAPTION_H: i32 = 24;
+/// Height of a line of the legend under the panels.
+const LEGEND_LINE_H: i32 = 17;
 const COLUMNS: usize = 3;
 
 /// Spectrometer readings per cell of a path: each step that stays in its cell.
@@ -62,7 +64,19 @@ pub fn mvp_paths_png(path: &Path, picture: &MvpPathsPicture) -> anyhow::Result<(
     let columns = picture.panels.len().clamp(1, COLUMNS) as i32;
     let rows = picture.panels.len().div_ceil(COLUMNS).max(1) as i32;
     let width = (columns * (side + MARGIN) + MARGIN) as u32;
-    let height = (40 + rows * (side + CAPTION_H + MARGIN) + 30) as u32;
+    let legend_font = (FONT, 13).into_font();
+    let legend = super::wrap_text(
+        &format!(
+            "true terrain: {} (sand), {} (grey), {} (blue); black: path from the start (black \
+             dot) to the goal (white dot); red: spectrometer readings, larger where a cell was \
+             read again",
+            picture.terrain_names[0], picture.terrain_names[1], picture.terrain_names[2]
+        ),
+        &legend_font,
+        width.saturating_sub(2 * MARGIN as u32),
+    );
+    let legend_h = LEGEND_LINE_H * legend.len() as i32;
+    let height = (40 + rows * (side + CAPTION_H + MARGIN) + legend_h + 12) as u32;
     let drawing = || format!("drawing {}", path.display());
     super::draw_png(path, (width, height), |root| {
         root.fill(&WHITE).with_context(drawing)?;
@@ -132,17 +146,17 @@ pub fn mvp_paths_png(path: &Path, picture: &MvpPathsPicture) -> anyhow::Result<(
             ))
             .with_context(drawing)?;
         }
-        let legend = format!(
-        "true terrain: {} (sand), {} (grey), {} (blue); black: path from the start (black dot) to \
-         the goal (white dot); red: spectrometer readings, larger where a cell was read again",
-        picture.terrain_names[0], picture.terrain_names[1], picture.terrain_names[2]
-    );
-        root.draw_text(
-            &legend,
-            &(FONT, 13).into_font().color(&BLACK),
-            (MARGIN, height as i32 - 24),
-        )
-        .with_context(drawing)?;
+        for (i, line) in legend.iter().enumerate() {
+            root.draw_text(
+                line,
+                &legend_font.color(&BLACK),
+                (
+                    MARGIN,
+                    height as i32 - legend_h - 6 + i as i32 * LEGEND_LINE_H,
+                ),
+            )
+            .with_context(drawing)?;
+        }
         Ok(())
     })
 }
@@ -178,10 +192,21 @@ mod tests {
         let img = image::open(&file).unwrap().to_rgb8();
         let side = 3 * CELL_PX;
         assert_eq!(img.width() as i32, 3 * (side + MARGIN) + MARGIN);
-        assert_eq!(
-            img.height() as i32,
-            40 + 2 * (side + CAPTION_H + MARGIN) + 30
+        // The legend is wrapped to the picture's width: several lines at this small size, and
+        // nothing of it in the right margin.
+        let panels_h = 40 + 2 * (side + CAPTION_H + MARGIN);
+        let legend_h = img.height() as i32 - panels_h - 12;
+        assert!(
+            legend_h % LEGEND_LINE_H == 0 && legend_h / LEGEND_LINE_H >= 3,
+            "legend {legend_h} px high"
         );
+        let width = img.width();
+        let legend_rows = panels_h as u32..img.height();
+        let ink = |x: u32, y: u32| img.get_pixel(x, y).0.iter().any(|&v| v < 200);
+        assert!(legend_rows.clone().any(|y| (0..width).any(|x| ink(x, y))));
+        assert!(!legend_rows
+            .clone()
+            .any(|y| (width - MARGIN as u32 + 2..width).any(|x| ink(x, y))));
         // Cell 3 (x 0, y 1) of the first panel shows terrain 1; cell 1 holds a reading (red).
         let (left, top) = (MARGIN, 40 + CAPTION_H);
         let at = |x: i32, y: i32| img.get_pixel(x as u32, y as u32).0;
