@@ -118,11 +118,7 @@ pub fn resolution_table<P: StudyPolicy>(
     if summaries.iter().all(|s| s.comparisons.is_empty()) {
         return;
     }
-    let _ = writeln!(
-        md,
-        "## Maps to resolve the differences in {caption}
-"
-    );
+    let _ = writeln!(md, "## Maps to resolve the differences in {caption}\n");
     let _ = writeln!(
         md,
         "How many maps a paired t-test needs to find each difference with {:.0}% probability, \
