@@ -14,9 +14,9 @@ use marslab::LabMission;
 use planning::derive_seed;
 use rayon::prelude::*;
 use simrover::LocationType;
-use studies::experiment::{p_text, RESOLUTION_POWER};
+use studies::experiment::{p_text, pairs_to_resolve_text, RESOLUTION_POWER};
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
-use studies::stats::{paired_comparison, pairs_to_resolve, summary};
+use studies::stats::{paired_comparison, summary};
 
 use super::values::{count, MAX_JOBS, MAX_RUNS};
 use super::{read_settings, write_settings, Failure, InputError as _, RuntimeError as _};
@@ -813,17 +813,13 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
             let g = paired_comparison(&metric(p, gain), &metric(reference, gain));
             let r = paired_comparison(&metric(p, recog), &metric(reference, recog));
             if let (Ok(g), Ok(r)) = (g, r) {
-                let trials = |alpha| {
-                    pairs_to_resolve(g.mean_diff, g.sd_diff, alpha, RESOLUTION_POWER)
-                        .map_or("-".to_string(), |n| n.to_string())
-                };
                 md.push_str(&format!(
                     "| {} | {} | {:.2} | {} / {} | {} | {:.2} |\n",
                     p.name(),
                     p_text(g.p_two_sided),
                     g.cohens_d,
-                    trials(0.05),
-                    trials(0.01),
+                    pairs_to_resolve_text(&g, 0.05),
+                    pairs_to_resolve_text(&g, 0.01),
                     p_text(r.p_two_sided),
                     r.cohens_d
                 ));

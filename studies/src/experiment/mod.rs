@@ -14,7 +14,8 @@ mod tests;
 
 pub use driver::{run_trials, Outcome, Study, StudyPlan, StudyPolicy, StudyTrial, Trial, TrialKey};
 pub use report::{
-    p_text, paired_note, resolution_table, Column, ComparisonTable, Report, RESOLUTION_POWER,
+    p_text, paired_note, pairs_to_resolve_text, resolution_table, Column, ComparisonTable, Report,
+    RESOLUTION_POWER,
 };
 pub use summary::{
     metric_by_map, reference_policy, summarize, BaselineComparison, BudgetSummary, Metric,

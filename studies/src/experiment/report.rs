@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use super::driver::{Study, StudyPlan, StudyPolicy, StudyTrial, Trial};
 use super::summary::{BudgetSummary, Metric};
-use crate::stats::pairs_to_resolve;
+use crate::stats::{pairs_to_resolve, PairedComparison};
 
 /// A study's name, its `trials.csv` columns and its summary.
 pub trait Report: Study {
@@ -102,6 +102,19 @@ pub fn paired_note<P: StudyPolicy>(reference: Option<P>, pairing: &str) -> Strin
 /// The power the maps-to-resolve table asks for.
 pub const RESOLUTION_POWER: f64 = 0.8;
 
+/// How many pairs a paired t-test at level `alpha` needs to find the difference `comparison`
+/// measured with probability [`RESOLUTION_POWER`] ([`pairs_to_resolve`]), as the tables print
+/// it: the count, or `-` where there is nothing to find.
+pub fn pairs_to_resolve_text(comparison: &PairedComparison, alpha: f64) -> String {
+    pairs_to_resolve(
+        comparison.mean_diff,
+        comparison.sd_diff,
+        alpha,
+        RESOLUTION_POWER,
+    )
+    .map_or("-".to_string(), |n| n.to_string())
+}
+
 /// Appends how many maps would resolve each measured difference in `metric` between a baseline
 /// and the reference: per budget and baseline, the mean paired difference, its standard
 /// deviation and the maps with which a paired t-test would find a difference that size at
@@ -132,10 +145,6 @@ pub fn resolution_table<P: StudyPolicy>(
          |---|---|---|---|---|---|",
         r.title()
     );
-    let maps = |c: &crate::stats::PairedComparison, alpha| {
-        pairs_to_resolve(c.mean_diff, c.sd_diff, alpha, RESOLUTION_POWER)
-            .map_or("-".to_string(), |n| n.to_string())
-    };
     for s in summaries {
         for c in &s.comparisons {
             let row = match c.get(metric) {
@@ -143,8 +152,8 @@ pub fn resolution_table<P: StudyPolicy>(
                     "| {:.2} | {:.2} | {} | {} |",
                     t.mean_diff,
                     t.sd_diff,
-                    maps(t, 0.05),
-                    maps(t, 0.01)
+                    pairs_to_resolve_text(t, 0.05),
+                    pairs_to_resolve_text(t, 0.01)
                 ),
                 Err(_) => "| - | - | - | - |".to_string(),
             };
