@@ -81,19 +81,23 @@ fn infeasible_requests_exit_with_two_before_any_work() {
             "{extra:?} did work before refusing"
         );
     }
+    // Settings files: the offending key and what it should be are named.
     let config = dir.join("mvp.toml");
-    std::fs::write(&config, "goal = [3, 25]\n").unwrap();
-    let (code, _, stderr) = continuum(&[
-        "experiment",
-        "mvp",
-        "--config",
-        config.to_str().unwrap(),
-        "--out",
-        o,
-    ]);
-    assert_eq!(code, 2);
-    assert!(
-        stderr.contains("goal") && stderr.contains("outside the map"),
-        "{stderr}"
-    );
+    let files: &[(&str, &[&str])] = &[
+        ("goal = [3, 25]\n", &["goal", "outside the map"]),
+        (
+            "learning = \"sometimes\"\n",
+            &["line 1", "`every_observed_cell` or `spectrometer_cells`"],
+        ),
+    ];
+    for (text, messages) in files {
+        std::fs::write(&config, text).unwrap();
+        let c = config.to_str().unwrap();
+        let (code, _, stderr) = continuum(&["experiment", "mvp", "--config", c, "--out", o]);
+        assert_eq!(code, 2, "{text}: {stderr}");
+        assert!(
+            messages.iter().all(|m| stderr.contains(m)),
+            "{text}: {stderr}"
+        );
+    }
 }

@@ -294,3 +294,44 @@ fn a_trial_replays_as_the_same_mission() {
         assert_eq!(stays as u32, mission.nss_readings);
     }
 }
+
+#[test]
+fn the_learning_rule_decides_which_cells_teach_the_correlation() {
+    use std::collections::HashSet;
+    use studies::mvp::MvpLearning;
+    for learning in [
+        MvpLearning::EveryObservedCell,
+        MvpLearning::SpectrometerCells,
+    ] {
+        let s = setting_with(MvpConfig {
+            learning,
+            greedy_samples: 3,
+            ..MvpConfig::default()
+        });
+        let world = mvp_map(&s, 5, 0);
+        let belief = s.prior_belief(None, None).unwrap();
+        let mut policy = MvpPolicy::new(MvpPolicyKind::Greedy, &s, 1);
+        let out = run_mvp_mission(&s, &world, belief, 100, &mut policy, 3).unwrap();
+        // Every action observes the cell it ends in; a spectrometer reading stays in its cell.
+        let observed: HashSet<usize> = out.path[1..].iter().copied().collect();
+        let read: HashSet<usize> = out
+            .path
+            .windows(2)
+            .filter(|w| w[0] == w[1])
+            .map(|w| w[1])
+            .collect();
+        assert!(out.nss_readings > 0 && read.len() < observed.len());
+        let teaching = match learning {
+            MvpLearning::EveryObservedCell => observed.len(),
+            MvpLearning::SpectrometerCells => read.len(),
+        };
+        // Each teaching cell adds one family posterior to the nine prior counts.
+        let counts: f64 = out.belief.alpha().iter().sum();
+        assert!(
+            (counts - (9.0 + teaching as f64)).abs() < 1e-9,
+            "{learning:?}: {counts} counts, {} cells observed, {} read",
+            observed.len(),
+            read.len()
+        );
+    }
+}

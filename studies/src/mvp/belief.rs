@@ -14,6 +14,8 @@
 use knowledge::{BayesNet, DirichletCpt, DirichletError, Evidence, VarId};
 use planning::belief::{entropy, recognition, SpatialKernel};
 
+use super::config::MvpLearning;
+use super::domain::MvpSetting;
 use super::world::CLASSES;
 
 /// A joint distribution over `(T, W)`, row-major by `T`.
@@ -74,27 +76,25 @@ pub struct MvpBelief {
     water_entropy: Vec<f64>,
     total_entropy: f64,
     repeats_informative: bool,
+    learning: MvpLearning,
     seen_camera: Vec<bool>,
     seen_nss: Vec<bool>,
 }
 
 impl MvpBelief {
-    /// A belief with per-cell terrain priors and initial hyper-parameters.
+    /// A belief over `setting`'s map with per-cell terrain priors and initial hyper-parameters.
     pub(crate) fn new(
-        grid: usize,
-        net: BayesNet,
-        t_var: VarId,
-        w_var: VarId,
+        setting: &MvpSetting,
         prior_t: Vec<[f64; CLASSES]>,
         theta: DirichletCpt,
-        repeats_informative: bool,
     ) -> Self {
+        let grid = setting.config.grid_cells;
         let cells = grid * grid;
         let mut belief = Self {
             grid,
-            net,
-            t_var,
-            w_var,
+            net: setting.net.clone(),
+            t_var: setting.t_var,
+            w_var: setting.w_var,
             log_prior_t: prior_t.iter().map(|p| p.map(f64::ln)).collect(),
             log_lambda_t: vec![[0.0; CLASSES]; cells],
             lambda_w: vec![[1.0; CLASSES]; cells],
@@ -103,7 +103,8 @@ impl MvpBelief {
             water: vec![[0.0; CLASSES]; cells],
             water_entropy: vec![0.0; cells],
             total_entropy: 0.0,
-            repeats_informative,
+            repeats_informative: setting.config.repeat_readings_informative,
+            learning: setting.config.learning,
             seen_camera: vec![false; cells],
             seen_nss: vec![false; cells],
         };
@@ -167,6 +168,14 @@ impl MvpBelief {
     pub(crate) fn repeats_informative(&self) -> bool {
         self.repeats_informative
     }
+    /// Whether a cell teaches `P(W | T)` under the learning rule, given whether the
+    /// spectrometer has read it.
+    pub(crate) fn teaches(&self, seen_nss: bool) -> bool {
+        match self.learning {
+            MvpLearning::EveryObservedCell => true,
+            MvpLearning::SpectrometerCells => seen_nss,
+        }
+    }
 
     /// The joint `P(T, W | evidence)` of a cell under the current `E[theta]`.
     pub fn joint(&self, cell: usize) -> Joint {
@@ -224,8 +233,13 @@ impl MvpBelief {
         self.learn(cell)
     }
 
-    /// The conjugate update for a directly observed cell, through the knowledge engine.
+    /// The conjugate update for a directly observed cell, through the knowledge engine (a cell
+    /// that does not teach `P(W | T)` under the learning rule only refreshes the marginals).
     fn learn(&mut self, cell: usize) -> Result<(), DirichletError> {
+        if !self.teaches(self.seen_nss[cell]) {
+            self.refresh();
+            return Ok(());
+        }
         let mut evidence = Evidence::new();
         let logits: Vec<f64> = (0..CLASSES)
             .map(|t| {

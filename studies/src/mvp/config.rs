@@ -41,6 +41,9 @@ pub struct MvpConfig {
     /// Whether reading a cell again tells something new (true for noisy simulated sensors; false
     /// for recorded field data, where a cell's image and count are fixed).
     pub repeat_readings_informative: bool,
+    /// Which observed cells teach `P(W | T)` (`every_observed_cell`, the paper's update read
+    /// literally; `spectrometer_cells`, the cells with a spectrometer reading: decision 0006).
+    pub learning: MvpLearning,
     /// The MCTS planner (50 iterations: MCTS-50).
     pub mcts: MctsConfig,
     /// The informed MCTS planner (rollouts of 2 actions over exact one-step expected gains, which
@@ -65,6 +68,7 @@ impl Default for MvpConfig {
             greedy_samples: 20,
             lawnmower_path_share: 0.5,
             repeat_readings_informative: true,
+            learning: MvpLearning::EveryObservedCell,
             mcts: MctsConfig {
                 iterations: 50,
                 ..MctsConfig::default()
@@ -77,6 +81,22 @@ impl Default for MvpConfig {
             },
         }
     }
+}
+
+/// Which observed cells add their family posterior `P(T, W | Z)` to the Dirichlet counts of
+/// `P(W | T)` (decision 0006).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MvpLearning {
+    /// Every cell the robot has observed, with the camera alone too: the paper's
+    /// `alpha += P(W, T | Z)` applied to every observation. A cell the camera alone has seen adds
+    /// `P(T | Z_I) E[theta]`, a count in the shape of the current estimate.
+    #[default]
+    EveryObservedCell,
+    /// Only cells with a spectrometer reading. A camera reading says nothing about `theta` (it
+    /// depends on `T` alone), so this is the exact Bayesian update's support: camera-only cells
+    /// leave the counts as they are.
+    SpectrometerCells,
 }
 
 /// A cell `[x, y]` for the key `key`. TOML's deserializer fills a fixed-size array from a

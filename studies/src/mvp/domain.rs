@@ -273,15 +273,7 @@ impl MvpSetting {
                 .set_row(row, &alpha)
                 .map_err(|e| MvpError::Prior(format!("--dirichlet-prior: {e}")))?;
         }
-        Ok(MvpBelief::new(
-            self.config.grid_cells,
-            self.net.clone(),
-            self.t_var,
-            self.w_var,
-            prior_t,
-            theta,
-            self.config.repeat_readings_informative,
-        ))
+        Ok(MvpBelief::new(self, prior_t, theta))
     }
 
     /// `log P(Z_I = z | T)`.
@@ -372,6 +364,9 @@ impl MvpDomain<'_> {
     }
 
     fn learn(&self, sim: &mut MvpSim, cell: usize) {
+        if !self.belief.teaches(sim.seen[cell].1) {
+            return;
+        }
         let joint = cell_joint(
             self.belief.log_prior_t(cell),
             &sim.log_lambda_t[cell],
@@ -550,5 +545,66 @@ impl InfoDomain for MvpDomain<'_> {
 
     fn entropy(&self) -> f64 {
         self.belief.total_entropy()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+    use crate::mvp::config::MvpLearning;
+
+    /// The simulator learns by the rule the belief learns by: a camera reading of a cell the
+    /// spectrometer has not read adds a count under `every_observed_cell` and none under
+    /// `spectrometer_cells`, and the gain the simulator measures for it is the real belief's.
+    #[test]
+    fn the_simulator_learns_by_the_beliefs_rule() {
+        for learning in [
+            MvpLearning::EveryObservedCell,
+            MvpLearning::SpectrometerCells,
+        ] {
+            let config = MvpConfig {
+                learning,
+                ..MvpConfig::default()
+            };
+            let s = MvpSetting::new(config, knowledge::mvp_network().unwrap()).unwrap();
+            let mut belief = s.prior_belief(None, None).unwrap();
+            // One reading first, so that `E[theta]` is not uniform and camera counts matter.
+            belief.observe_water(0, &s.nss_likelihood(0)).unwrap();
+            belief
+                .observe_terrain(0, &s.camera_log_likelihood(0), &s.kernel)
+                .unwrap();
+            let domain = MvpDomain {
+                setting: &s,
+                belief: &belief,
+                cell: 0,
+                remaining: 100,
+            };
+            let mut sim = domain.new_sim();
+            domain.reset(&mut sim);
+            domain.observe(&mut sim, MvpAction::Move(Direction::East), Some(0), None);
+            let mut real = belief.clone();
+            real.observe_terrain(1, &s.camera_log_likelihood(0), &s.kernel)
+                .unwrap();
+
+            let counts = |alpha: &[f64]| alpha.iter().sum::<f64>();
+            let camera_count = match learning {
+                MvpLearning::EveryObservedCell => 1.0,
+                MvpLearning::SpectrometerCells => 0.0,
+            };
+            assert!(
+                (counts(real.alpha()) - (9.0 + 1.0 + camera_count)).abs() < 1e-9,
+                "{learning:?}: {:?}",
+                real.alpha()
+            );
+            assert!((counts(&sim.alpha) - counts(real.alpha())).abs() < 1e-9);
+            let gain = domain.gain(&mut sim);
+            let real_gain = belief.total_entropy() - real.total_entropy();
+            assert!(
+                (gain - real_gain).abs() < 1e-9,
+                "{learning:?}: simulated {gain}, real {real_gain}"
+            );
+        }
     }
 }

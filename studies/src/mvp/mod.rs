@@ -12,7 +12,7 @@ mod mission;
 mod world;
 
 pub use belief::{cell_joint, water_marginal, Joint, MvpBelief};
-pub use config::{MvpConfig, MvpConfigError};
+pub use config::{MvpConfig, MvpConfigError, MvpLearning};
 pub use domain::{Direction, MvpAction, MvpDomain, MvpError, MvpSetting, MvpSim};
 pub use estimate::{MvpSketch, MOVE_CLASS, NSS_CLASS};
 pub use experiment::{mvp_map, run_mvp_study, MvpDetail, MvpPriors, MvpStudy, MvpTrial};
