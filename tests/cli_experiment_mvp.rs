@@ -39,6 +39,7 @@ fn a_small_study_with_a_terrain_prior_writes_tables_iv_to_vi() {
         "tbl:mvpacc-score",
         "tbl:prior1",
         "Experiment 1",
+        "P(W | T) learned from every observed cell",
         "## Maps to resolve the differences in information gain on W",
     ] {
         assert!(md.contains(label), "{label} missing");
@@ -50,6 +51,31 @@ fn a_small_study_with_a_terrain_prior_writes_tables_iv_to_vi() {
     assert!(stdout.contains("paths of map 0 at budget 60"), "{stdout}");
     let paths = image::open(out.join("paths.png")).unwrap();
     assert_eq!((paths.width(), paths.height()), (1320, 977));
+}
+
+#[test]
+fn the_summary_names_the_learning_rule_it_ran_with() {
+    let out = temp_dir("learning");
+    let config = out.join("mvp.toml");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(&config, "learning = \"spectrometer_cells\"\n").unwrap();
+    let (o, c) = (out.to_str().unwrap(), config.to_str().unwrap());
+    let args = ["--maps", "1", "--budgets", "40", "--policies", "greedy"];
+    let mut run = vec!["experiment", "mvp", "--config", c, "--out", o];
+    run.extend_from_slice(&args);
+    let (code, _, stderr) = continuum(&run);
+    assert_eq!(code, 0, "{stderr}");
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        md.contains("learned from the cells the spectrometer read only")
+            && !md.contains("every observed cell"),
+        "{md}"
+    );
+    let written = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(
+        written.contains("learning = \"spectrometer_cells\""),
+        "{written}"
+    );
 }
 
 #[test]

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use rand::SeedableRng;
 
+use super::config::MvpLearning;
 use super::domain::{MvpError, MvpSetting};
 use super::mission::{run_mvp_mission, MvpOutcome, MvpPolicy, MvpPolicyKind};
 use super::world::{MvpWorld, CLASSES};
@@ -191,9 +192,18 @@ impl Report for MvpStudy<'_> {
             ),
             (None, None) => "Uniform priors, alpha = 1.".to_string(),
         };
+        let learning = match self.setting.config.learning {
+            MvpLearning::EveryObservedCell => {
+                "P(W | T) learned from every observed cell (the paper's update as written)."
+            }
+            MvpLearning::SpectrometerCells => {
+                "P(W | T) learned from the cells the spectrometer read only \
+                 (`learning = \"spectrometer_cells\"`)."
+            }
+        };
         let _ = writeln!(
             md,
-            "{} maps, budgets {}, MCTS with {} iterations, seed {}. {prior}\n",
+            "{} maps, budgets {}, MCTS with {} iterations, seed {}. {prior} {learning}\n",
             plan.maps,
             plan.budget_list(),
             self.setting.config.mcts.iterations,
