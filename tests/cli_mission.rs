@@ -64,7 +64,7 @@ fn a_mission_whose_images_pay_registers_rocks_from_them() {
     let dir = temp_dir("camera");
     let file = dir.join("mission.toml");
     // A key of the planner's table: the others keep the mission's defaults, not the Mars
-    // study's (which calibrate with 20 samples and have no time limit).
+    // study's (40 iterations and no time limit).
     std::fs::write(
         &file,
         "[mission]\nuv_cost = 31\n[mission.imcts]\nexploration = 0.07\n",
@@ -93,10 +93,7 @@ fn a_mission_whose_images_pay_registers_rocks_from_them() {
     let defaults = MissionConfig::default();
     assert_eq!(mission.uv_cost, 31);
     assert_eq!(mission.imcts.exploration, 0.07);
-    assert_eq!(
-        mission.imcts.calibration_samples,
-        defaults.imcts.calibration_samples
-    );
+    assert_eq!(mission.imcts.iterations, defaults.imcts.iterations);
     assert_eq!(mission.imcts.time_limit_s, defaults.imcts.time_limit_s);
     assert_eq!(mission.kernel, defaults.kernel);
     let lab: simrover::SimConfig = written["sim"].clone().try_into().unwrap();

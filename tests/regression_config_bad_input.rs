@@ -330,15 +330,11 @@ fn a_partial_file_keeps_every_default_it_leaves_out() {
         config.feature_thresholds.colour,
         perception.feature_thresholds.colour
     );
-    // The MVP study's planner looks two actions ahead, uncalibrated; the nested type's own
-    // default is the Mars study's (full rollouts, 20 calibration samples).
+    // The MVP study's planner looks two actions ahead; the nested type's own default is the
+    // Mars study's (full rollouts, 40 iterations).
     let mvp = MvpConfig::default();
     assert_ne!(mvp.imcts, planning::ImctsConfig::default());
     let config: MvpConfig = from_toml_over_defaults("[imcts]\niterations = 50\n").unwrap();
     assert_eq!(config.imcts.iterations, 50);
     assert_eq!(config.imcts.horizon, mvp.imcts.horizon);
-    assert_eq!(
-        config.imcts.calibration_samples,
-        mvp.imcts.calibration_samples
-    );
 }

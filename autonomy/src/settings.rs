@@ -2,10 +2,9 @@
 //!
 //! serde's `#[serde(default)]` fills the missing keys of a table from the `Default` of that
 //! table's own type, not from the default of the file it sits in. A mission's default planner
-//! runs informed MCTS uncalibrated with a 2 s limit, while `ImctsConfig::default()` (the Mars
-//! study's) calibrates with 20 samples and has no limit: read the plain serde way, a mission file
-//! holding only `[mission.imcts] exploration = 0.15` would also switch calibration on and drop
-//! the limit. [`from_toml_over_defaults`] instead lays the file's tables over the whole default
+//! runs informed MCTS with 100 iterations and a 2 s limit, while `ImctsConfig::default()` (the
+//! Mars study's) has 40 and no limit: read the plain serde way, a mission file holding only
+//! `[mission.imcts] exploration = 0.15` would also cut the iterations and drop the limit. [`from_toml_over_defaults`] instead lays the file's tables over the whole default
 //! configuration, so a key left out keeps the value it has when the file is left out.
 
 use serde::de::DeserializeOwned;
@@ -85,10 +84,6 @@ mod tests {
         let config: MissionConfig =
             from_toml_over_defaults("[imcts]\nexploration = 0.15\n").unwrap();
         assert_eq!(config.imcts.exploration, 0.15);
-        assert_eq!(
-            config.imcts.calibration_samples,
-            defaults.imcts.calibration_samples
-        );
         assert_eq!(config.imcts.iterations, defaults.imcts.iterations);
         assert_eq!(config.imcts.time_limit_s, defaults.imcts.time_limit_s);
         assert_eq!(config.mcts, defaults.mcts);

@@ -7,10 +7,10 @@
 //!
 //! 1. **Expected gains, not sampled ones.** The domain offers a cheap deterministic estimate of
 //!    the expected information gain of an action from a simulated state ([`GainModel`]): what
-//!    the sensor would cover that has not been covered, weighted by the entropy around it. At
-//!    every decision the estimates of the feasible first actions are calibrated per sensor class
-//!    against the domain's sampled gains (`calibration_samples` observations each), so the
-//!    estimate's scale is the real one.
+//!    the sensor would cover that has not been covered, weighted by the entropy around it.
+//!    Optionally (`calibration_samples`), the estimates of the feasible first actions are
+//!    calibrated per sensor class against the domain's sampled gains at every decision; every
+//!    shipped domain plans uncalibrated, which gains as much or more (decision 0008).
 //! 2. **Cost-aware rollouts.** The rollout takes the action with the best estimated gain per unit
 //!    cost, until the budget is spent (or `horizon` actions).
 //! 3. **A reward on the scale of the decision.** A sequence scores the sum of the estimates along
@@ -21,8 +21,8 @@
 //!    untried actions of a node are expanded in the order of their estimated gain per cost. The
 //!    answer is the root child with the best value.
 //!
-//! The search is deterministic for a fixed seed and iteration count (only the calibration
-//! samples draw random numbers); a time limit makes it anytime.
+//! The search is deterministic for a fixed iteration count (only calibration samples and sampled
+//! rewards draw random numbers, from the planner's seed); a time limit makes it anytime.
 
 use std::time::Instant;
 
@@ -91,13 +91,15 @@ pub struct ImctsConfig {
     pub time_limit_s: Option<f64>,
     /// The exploration constant, relative to the best one-step gain rate at the root (0.05).
     pub exploration: f64,
-    /// Sampled observations per first action for calibrating the estimates (20, as Greedy's);
-    /// 0 uses the estimates uncalibrated.
+    /// Sampled observations per first action for calibrating the estimates per sensor class
+    /// (0: uncalibrated, the default; 20 is Greedy's work per action). Calibrated estimates lost
+    /// up to 8 nats in the Mars study's rooms world and about 2.7 in the Mars Lab (decision 0008).
     pub calibration_samples: usize,
     /// At most this many rollout actions after the tree (none: until the budget is spent).
     pub horizon: Option<usize>,
-    /// Score the first actions by their sampled gains (the calibration's) instead of their
-    /// calibrated estimates: slower to converge, but sees what the estimate cannot (false).
+    /// Score the first actions by their sampled gains (the calibration's, so it needs
+    /// `calibration_samples`) instead of their estimates: slower to converge, but sees what the
+    /// estimate cannot (false).
     pub root_sampled: bool,
     /// How a sequence is scored (`estimated`).
     pub reward: RewardKind,
@@ -109,7 +111,7 @@ impl Default for ImctsConfig {
             iterations: 40,
             time_limit_s: None,
             exploration: 0.05,
-            calibration_samples: 20,
+            calibration_samples: 0,
             horizon: None,
             root_sampled: false,
             reward: RewardKind::Estimated,
@@ -133,6 +135,14 @@ impl ImctsConfig {
         )?;
         if self.calibration_samples > 10_000 {
             return Err(("imcts.calibration_samples", "must be at most 10000".into()));
+        }
+        if self.root_sampled && self.calibration_samples == 0 {
+            return Err((
+                "imcts.root_sampled",
+                "scores the first actions by the calibration's samples: give \
+                 `calibration_samples` too"
+                    .into(),
+            ));
         }
         if self.horizon == Some(0) {
             return Err((

@@ -146,6 +146,7 @@ fn imcts_walks_past_empty_ground_that_greedy_will_not_cross() {
     let mut imcts = ImctsPlanner::new(
         ImctsConfig {
             iterations: 200,
+            calibration_samples: 20,
             ..ImctsConfig::default()
         },
         1,

@@ -137,12 +137,9 @@ impl Default for MissionConfig {
                 time_limit_s: Some(2.0),
                 ..MctsConfig::default()
             },
-            // Uncalibrated estimates: 20 calibration samples put more noise into the camera/UV
-            // ratio than they take out (decision 0008, "The Mars Lab").
             imcts: ImctsConfig {
                 iterations: 100,
                 time_limit_s: Some(2.0),
-                calibration_samples: 0,
                 ..ImctsConfig::default()
             },
             camera_model: CameraModelConfig::default(),

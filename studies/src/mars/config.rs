@@ -61,8 +61,7 @@ pub struct MarsConfig {
     pub greedy_samples: usize,
     /// The paper's MCTS planner.
     pub mcts: MctsConfig,
-    /// The informed MCTS planner (40 iterations per decision, 20 calibration samples per first
-    /// action).
+    /// The informed MCTS planner (40 iterations per decision, uncalibrated estimates).
     pub imcts: ImctsConfig,
     /// Whether informed MCTS's estimate lets every sketched reading claim its share of the
     /// entropy around it, so that readings whose kernels overlap are worth less together than

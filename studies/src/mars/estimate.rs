@@ -17,8 +17,9 @@
 //! * UV: `I(L; U) / H0 * A(c) * 0.5^reads`, halved for every reading of the cell before (a second
 //!   reading of the same powder teaches less than the first).
 //!
-//! The planner calibrates both against sampled gains at every decision, so these constants only
-//! need the right shape.
+//! Both are in the same units (nats relative to the prior entropy), so the planner compares them
+//! as they are; it can also calibrate them against sampled gains at every decision
+//! (`calibration_samples`), which the study measured and does without (decision 0008).
 
 use super::domain::MarsDomain;
 use super::geometry::{GridPose, MarsAction, Sensor};

@@ -76,7 +76,6 @@ impl Default for MvpConfig {
             imcts: ImctsConfig {
                 iterations: 100,
                 horizon: Some(2),
-                calibration_samples: 0,
                 ..ImctsConfig::default()
             },
         }
