@@ -234,6 +234,21 @@ fn bad_settings_are_named() {
         }),
         "imcts.horizon"
     );
+    // Root actions scored by their sampled gains need samples to score them with.
+    assert_eq!(
+        key(ImctsConfig {
+            root_sampled: true,
+            ..base
+        }),
+        "imcts.root_sampled"
+    );
+    assert!(ImctsConfig {
+        root_sampled: true,
+        calibration_samples: 20,
+        ..base
+    }
+    .validate()
+    .is_ok());
     // A time limit alone is a valid stopping rule.
     assert!(ImctsConfig {
         iterations: 0,
