@@ -4,7 +4,8 @@
 //! table's own type, not from the default of the file it sits in. A mission's default planner
 //! runs informed MCTS with 100 iterations and a 2 s limit, while `ImctsConfig::default()` (the
 //! Mars study's) has 40 and no limit: read the plain serde way, a mission file holding only
-//! `[mission.imcts] exploration = 0.15` would also cut the iterations and drop the limit. [`from_toml_over_defaults`] instead lays the file's tables over the whole default
+//! `[mission.imcts] exploration = 0.15` would also cut the iterations and drop the limit.
+//! [`from_toml_over_defaults`] instead lays the file's tables over the whole default
 //! configuration, so a key left out keeps the value it has when the file is left out.
 
 use serde::de::DeserializeOwned;
