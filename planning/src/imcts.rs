@@ -26,13 +26,16 @@
 
 use std::time::Instant;
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use super::{InfoDomain, PlanRng, Planner};
 
 /// Sensor classes a domain may report for calibration (for example camera and UV).
 pub const ESTIMATE_CLASSES: usize = 4;
+
+/// The most search trees (threads) one decision may grow at once.
+pub const MAX_THREADS: usize = 256;
 
 /// An estimated expected information gain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,6 +106,13 @@ pub struct ImctsConfig {
     pub root_sampled: bool,
     /// How a sequence is scored (`estimated`).
     pub reward: RewardKind,
+    /// Search trees grown at once, one per thread (1). The root's actions are dealt to the trees
+    /// in turn, best first; each tree searches its share with `iterations` per root action as
+    /// one tree would spend on average (`iterations x threads` in all; or until the time limit),
+    /// and the best value over the trees is the answer. So the same wall-clock time buys about
+    /// `threads` times the search. The answer does not depend on how the threads are scheduled.
+    /// More than one tree needs rollouts to the end of the budget (no `horizon`).
+    pub threads: usize,
 }
 
 impl Default for ImctsConfig {
@@ -115,6 +125,7 @@ impl Default for ImctsConfig {
             horizon: None,
             root_sampled: false,
             reward: RewardKind::Estimated,
+            threads: 1,
         }
     }
 }
@@ -141,6 +152,24 @@ impl ImctsConfig {
                 "imcts.root_sampled",
                 "scores the first actions by the calibration's samples: give \
                  `calibration_samples` too"
+                    .into(),
+            ));
+        }
+        if !(1..=MAX_THREADS).contains(&self.threads) {
+            return Err((
+                "imcts.threads",
+                format!(
+                    "{} is not between 1 and {MAX_THREADS} (one search tree per thread)",
+                    self.threads
+                ),
+            ));
+        }
+        if self.threads > 1 && self.horizon.is_some() {
+            return Err((
+                "imcts.threads",
+                "more than one search tree needs rollouts to the end of the budget (leave \
+                 `horizon` out): with a horizon, a sequence is worth more the deeper its tree has \
+                 grown, so the best values of different trees cannot be compared"
                     .into(),
             ));
         }
@@ -300,7 +329,178 @@ fn ranked<D: GainModel>(
     out
 }
 
-impl<D: GainModel> Planner<D> for ImctsPlanner {
+/// What one search tree found: its best root child and the work it took.
+struct Found<A> {
+    action: A,
+    value: f64,
+    iterations: usize,
+    nodes: usize,
+}
+
+/// What every search tree of a decision shares: the settings, the calibration, and the scale of
+/// the reward (the budget left and the root's best one-step rate).
+struct Search<'a> {
+    config: &'a ImctsConfig,
+    factor: [f64; ESTIMATE_CLASSES],
+    budget: f64,
+    rate_scale: f64,
+    deadline: Option<Instant>,
+}
+
+impl Search<'_> {
+    /// Grows one tree over the root actions `untried` (sorted so that the best gain per cost
+    /// comes last) with at most `iterations` iterations (and the time limit), and returns its
+    /// best root child. `sketch` is scratch (the decision's own for the first tree, so that what
+    /// it has computed of the decision's tables is not computed again).
+    fn run<D: GainModel>(
+        &self,
+        domain: &D,
+        sketch: &mut D::Sketch,
+        untried: Vec<(D::Action, f64)>,
+        iterations: usize,
+        rng: &mut PlanRng,
+    ) -> Option<Found<D::Action>> {
+        let factor = &self.factor;
+        let mut scratch = Vec::new();
+        let mut tree: Vec<Node<D::Action>> = vec![Node {
+            action: None,
+            gain: 0.0,
+            children: Vec::new(),
+            untried,
+            visits: 0,
+            best: f64::NEG_INFINITY,
+            sum: 0.0,
+        }];
+        let limit = match (iterations, self.deadline) {
+            (0, Some(_)) => usize::MAX,
+            (n, _) => n.max(1),
+        };
+        let c = self.config.exploration;
+        let mode = self.config.reward;
+        let mut sim = (mode == RewardKind::Sampled).then(|| domain.new_sim());
+        let mut path: Vec<u32> = Vec::new();
+        let mut iterations = 0;
+        while iterations < limit {
+            if self.deadline.is_some_and(|d| Instant::now() >= d) && iterations > 0 {
+                break;
+            }
+            domain.reset_sketch(sketch);
+            if let Some(sim) = sim.as_mut() {
+                domain.reset(sim);
+            }
+            path.clear();
+            path.push(0);
+            let mut node = 0usize;
+            let mut total = 0.0;
+            // Selection and expansion.
+            loop {
+                if let Some((action, gain)) = tree[node].untried.pop() {
+                    play(domain, sketch, sim.as_mut(), rng, action);
+                    let untried = ranked(domain, sketch, factor, &mut scratch);
+                    let child = tree.len() as u32;
+                    tree.push(Node {
+                        action: Some(action),
+                        gain,
+                        children: Vec::new(),
+                        untried,
+                        visits: 0,
+                        best: f64::NEG_INFINITY,
+                        sum: 0.0,
+                    });
+                    tree[node].children.push(child);
+                    total += gain;
+                    path.push(child);
+                    break;
+                }
+                if tree[node].children.is_empty() {
+                    break;
+                }
+                let log_n = f64::from(tree[node].visits.max(1)).ln();
+                let mut best = tree[node].children[0];
+                let mut best_score = f64::NEG_INFINITY;
+                for &ch in &tree[node].children {
+                    let n = &tree[ch as usize];
+                    let explore = (2.0 * log_n / f64::from(n.visits.max(1))).sqrt();
+                    let score = n.value(mode) + c * explore;
+                    if score > best_score {
+                        best_score = score;
+                        best = ch;
+                    }
+                }
+                node = best as usize;
+                if let Some(action) = tree[node].action {
+                    play(domain, sketch, sim.as_mut(), rng, action);
+                }
+                total += tree[node].gain;
+                path.push(best);
+            }
+            // Rollout: the best estimated gain per unit cost, until the budget or horizon ends.
+            let mut depth = 0;
+            while self.config.horizon.is_none_or(|h| depth < h) {
+                domain.sketch_feasible(sketch, &mut scratch);
+                let mut pick: Option<(D::Action, f64, f64)> = None;
+                for &a in &scratch {
+                    let g = calibrated(domain, sketch, factor, a);
+                    let r = rate(domain, a, g);
+                    if pick.is_none_or(|(_, _, br)| r > br) {
+                        pick = Some((a, g, r));
+                    }
+                }
+                let Some((a, g, _)) = pick else { break };
+                play(domain, sketch, sim.as_mut(), rng, a);
+                total += g;
+                depth += 1;
+            }
+            // Gain per unit of the budget left, whether or not a horizon cut the sequence short:
+            // measured, this favours sequences that spend more within the horizon, which is what
+            // the MVP study needs (normalising by what was spent loses 4 to 6 nats there).
+            let gained = match sim.as_mut() {
+                Some(sim) => domain.gain(sim),
+                None => total,
+            };
+            let reward = gained / self.budget * self.rate_scale;
+            for &n in &path {
+                let n = &mut tree[n as usize];
+                n.visits += 1;
+                n.best = n.best.max(reward);
+                n.sum += reward;
+            }
+            iterations += 1;
+        }
+        let root = &tree[0];
+        let (best, value) = root
+            .children
+            .iter()
+            .map(|&ch| (ch, tree[ch as usize].value(mode)))
+            .fold(None, |acc: Option<(u32, f64)>, (ch, v)| match acc {
+                Some((_, bv)) if bv >= v => acc,
+                _ => Some((ch, v)),
+            })?;
+        Some(Found {
+            action: tree[best as usize].action?,
+            value,
+            iterations,
+            nodes: tree.len(),
+        })
+    }
+}
+
+/// Deals the root actions (sorted best last) to `trees` search trees in turn, the best first:
+/// tree `k` gets the `k`-th, `(k + trees)`-th, ... best, each share sorted best last again.
+fn deal<A: Copy>(untried: &[(A, f64)], trees: usize) -> Vec<Vec<(A, f64)>> {
+    let mut shares = vec![Vec::new(); trees];
+    for (i, &entry) in untried.iter().rev().enumerate() {
+        shares[i % trees].push(entry);
+    }
+    shares.iter_mut().for_each(|s| s.reverse());
+    shares
+}
+
+impl<D> Planner<D> for ImctsPlanner
+where
+    D: GainModel + Sync,
+    D::Action: Send,
+{
     fn plan(&mut self, domain: &D) -> Option<D::Action> {
         let deadline = super::deadline(self.config.time_limit_s);
         let mut sketch = domain.new_sketch();
@@ -334,132 +534,100 @@ impl<D: GainModel> Planner<D> for ImctsPlanner {
             .iter()
             .map(|&(a, g)| rate(domain, a, g))
             .fold(0.0, f64::max);
-        let budget = domain.budget_left().max(f64::MIN_POSITIVE);
-        let rate_scale = if best_rate > 1e-12 {
-            1.0 / best_rate
+        let search = Search {
+            config: &self.config,
+            factor,
+            budget: domain.budget_left().max(f64::MIN_POSITIVE),
+            rate_scale: if best_rate > 1e-12 {
+                1.0 / best_rate
+            } else {
+                1.0
+            },
+            deadline,
+        };
+        let trees = self.config.threads.clamp(1, untried.len());
+        let found: Vec<Found<D::Action>> = if trees == 1 {
+            let iterations = self.config.iterations;
+            search
+                .run(domain, &mut sketch, untried, iterations, &mut self.rng)
+                .into_iter()
+                .collect()
         } else {
-            1.0
-        };
-        let mut tree: Vec<Node<D::Action>> = vec![Node {
-            action: None,
-            gain: 0.0,
-            children: Vec::new(),
-            untried,
-            visits: 0,
-            best: f64::NEG_INFINITY,
-            sum: 0.0,
-        }];
-        let limit = match (self.config.iterations, deadline) {
-            (0, Some(_)) => usize::MAX,
-            (n, _) => n.max(1),
-        };
-        let c = self.config.exploration;
-        let mode = self.config.reward;
-        let mut sim = (mode == RewardKind::Sampled).then(|| domain.new_sim());
-        let mut path: Vec<u32> = Vec::new();
-        let mut iterations = 0;
-        while iterations < limit {
-            if deadline.is_some_and(|d| Instant::now() >= d) && iterations > 0 {
-                break;
-            }
-            domain.reset_sketch(&mut sketch);
-            if let Some(sim) = sim.as_mut() {
-                domain.reset(sim);
-            }
-            path.clear();
-            path.push(0);
-            let mut node = 0usize;
-            let mut total = 0.0;
-            // Selection and expansion.
-            loop {
-                if let Some((action, gain)) = tree[node].untried.pop() {
-                    play(domain, &mut sketch, sim.as_mut(), &mut self.rng, action);
-                    let untried = ranked(domain, &sketch, &factor, &mut scratch);
-                    let child = tree.len() as u32;
-                    tree.push(Node {
-                        action: Some(action),
-                        gain,
-                        children: Vec::new(),
-                        untried,
-                        visits: 0,
-                        best: f64::NEG_INFINITY,
-                        sum: 0.0,
-                    });
-                    tree[node].children.push(child);
-                    total += gain;
-                    path.push(child);
-                    break;
-                }
-                if tree[node].children.is_empty() {
-                    break;
-                }
-                let log_n = f64::from(tree[node].visits.max(1)).ln();
-                let mut best = tree[node].children[0];
-                let mut best_score = f64::NEG_INFINITY;
-                for &ch in &tree[node].children {
-                    let n = &tree[ch as usize];
-                    let explore = (2.0 * log_n / f64::from(n.visits.max(1))).sqrt();
-                    let score = n.value(mode) + c * explore;
-                    if score > best_score {
-                        best_score = score;
-                        best = ch;
-                    }
-                }
-                node = best as usize;
-                if let Some(action) = tree[node].action {
-                    play(domain, &mut sketch, sim.as_mut(), &mut self.rng, action);
-                }
-                total += tree[node].gain;
-                path.push(best);
-            }
-            // Rollout: the best estimated gain per unit cost, until the budget or horizon ends.
-            let mut depth = 0;
-            while self.config.horizon.is_none_or(|h| depth < h) {
-                domain.sketch_feasible(&sketch, &mut scratch);
-                let mut pick: Option<(D::Action, f64, f64)> = None;
-                for &a in &scratch {
-                    let g = calibrated(domain, &sketch, &factor, a);
-                    let r = rate(domain, a, g);
-                    if pick.is_none_or(|(_, _, br)| r > br) {
-                        pick = Some((a, g, r));
-                    }
-                }
-                let Some((a, g, _)) = pick else { break };
-                play(domain, &mut sketch, sim.as_mut(), &mut self.rng, a);
-                total += g;
-                depth += 1;
-            }
-            // Gain per unit of the budget left, whether or not a horizon cut the sequence short:
-            // measured, this favours sequences that spend more within the horizon, which is what
-            // the MVP study needs (normalising by what was spent loses 4 to 6 nats there).
-            let gained = match sim.as_mut() {
-                Some(sim) => domain.gain(sim),
-                None => total,
+            let mut rngs: Vec<PlanRng> = (0..trees)
+                .map(|_| PlanRng::seed_from_u64(self.rng.random()))
+                .collect();
+            let shares = deal(&untried, trees);
+            // The same iterations per root action in every tree: a tree that searches its
+            // actions deeper finds longer sequences, worth more, so unequal effort would bias the
+            // comparison between trees (`iterations` times `trees` in all).
+            let per_tree = |share: &Vec<(D::Action, f64)>| {
+                (self.config.iterations * trees * share.len()).div_ceil(untried.len())
             };
-            let reward = gained / budget * rate_scale;
-            for &n in &path {
-                let n = &mut tree[n as usize];
-                n.visits += 1;
-                n.best = n.best.max(reward);
-                n.sum += reward;
-            }
-            iterations += 1;
-        }
-        let root = &tree[0];
-        let (best, value) = root
-            .children
+            let search = &search;
+            std::thread::scope(|scope| {
+                let mut jobs = shares.into_iter().zip(rngs.iter_mut());
+                // The first tree grows on this thread, with the decision's sketch.
+                let first = jobs.next();
+                let handles: Vec<_> = jobs
+                    .map(|(share, rng)| {
+                        let iterations = per_tree(&share);
+                        scope.spawn(move || {
+                            let mut sketch = domain.new_sketch();
+                            search.run(domain, &mut sketch, share, iterations, rng)
+                        })
+                    })
+                    .collect();
+                let mut out: Vec<Found<D::Action>> = Vec::with_capacity(trees);
+                if let Some((share, rng)) = first {
+                    let iterations = per_tree(&share);
+                    out.extend(search.run(domain, &mut sketch, share, iterations, rng));
+                }
+                for handle in handles {
+                    match handle.join() {
+                        Ok(f) => out.extend(f),
+                        Err(panic) => std::panic::resume_unwind(panic),
+                    }
+                }
+                out
+            })
+        };
+        // The best value over the trees; on ties the tree holding the better-ranked actions.
+        let best = found
             .iter()
-            .map(|&ch| (ch, tree[ch as usize].value(mode)))
-            .fold(None, |acc: Option<(u32, f64)>, (ch, v)| match acc {
-                Some((_, bv)) if bv >= v => acc,
-                _ => Some((ch, v)),
+            .fold(None, |acc: Option<&Found<D::Action>>, f| match acc {
+                Some(b) if b.value >= f.value => acc,
+                _ => Some(f),
             })?;
         self.stats = ImctsStats {
-            iterations,
-            nodes: tree.len(),
-            best_value: value,
+            iterations: found.iter().map(|f| f.iterations).sum(),
+            nodes: found.iter().map(|f| f.nodes).sum::<usize>() - (found.len() - 1),
+            best_value: best.value,
             calibration: factor,
         };
-        tree[best as usize].action
+        Some(best.action)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::deal;
+
+    #[test]
+    fn root_actions_are_dealt_best_first_and_each_once() {
+        // Sorted best last, as `ranked` leaves them: 'a' is the worst, 'g' the best.
+        let untried: Vec<(char, f64)> = "abcdefg"
+            .chars()
+            .zip(0..)
+            .map(|(c, i)| (c, f64::from(i)))
+            .collect();
+        let shares = deal(&untried, 3);
+        let names: Vec<String> = shares
+            .iter()
+            .map(|s| s.iter().map(|e| e.0).collect())
+            .collect();
+        // Tree 0 holds the best, the fourth and the seventh best, tree 1 the second and the fifth;
+        // each share is sorted best last.
+        assert_eq!(names, ["adg", "cf", "be"]);
+        assert_eq!(deal(&untried, 1)[0], untried);
     }
 }

@@ -20,6 +20,7 @@ mod random;
 pub use greedy::GreedyPlanner;
 pub use imcts::{
     Estimate, GainModel, ImctsConfig, ImctsPlanner, ImctsStats, RewardKind, ESTIMATE_CLASSES,
+    MAX_THREADS,
 };
 pub use mcts::{MctsConfig, MctsPlanner, MctsStats};
 pub use random::RandomPlanner;

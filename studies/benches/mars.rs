@@ -1,6 +1,6 @@
 //! Benchmarks of the Mars study: MCTS iterations per second from the start state at budget 100,
-//! one informed-MCTS decision (the study's default: 40 iterations) there, one Greedy decision, and one
-//! belief update from a camera image.
+//! one informed-MCTS decision (the study's default: 40 iterations) there, the same on two threads
+//! and with 100 iterations, one Greedy decision, and one belief update from a camera image.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -8,7 +8,9 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use knowledge::mars_network;
-use planning::{GreedyPlanner, ImctsPlanner, MctsConfig, MctsPlanner, PlanRng, Planner};
+use planning::{
+    GreedyPlanner, ImctsConfig, ImctsPlanner, MctsConfig, MctsPlanner, PlanRng, Planner,
+};
 use rand::SeedableRng;
 use studies::mars::{study_map, GridPose, MarsConfig, MarsDomain, MarsModel, MarsSetting, Motion};
 
@@ -47,6 +49,28 @@ fn mars(c: &mut Criterion) {
     let mut imcts = ImctsPlanner::new(s.config.imcts, 1);
     group.bench_function("imcts_decision_budget_100", |b| {
         b.iter(|| black_box(imcts.plan(&domain)))
+    });
+    // Root parallelism: two trees of 40 iterations, one per thread (as good as one tree of 100
+    // iterations at budget 100; decision 0008).
+    let mut imcts2 = ImctsPlanner::new(
+        ImctsConfig {
+            threads: 2,
+            ..s.config.imcts
+        },
+        1,
+    );
+    group.bench_function("imcts_decision_budget_100_two_threads", |b| {
+        b.iter(|| black_box(imcts2.plan(&domain)))
+    });
+    let mut imcts100 = ImctsPlanner::new(
+        ImctsConfig {
+            iterations: 100,
+            ..s.config.imcts
+        },
+        1,
+    );
+    group.bench_function("imcts_decision_budget_100_100_iterations", |b| {
+        b.iter(|| black_box(imcts100.plan(&domain)))
     });
     let mut greedy = GreedyPlanner::new(20, 1);
     group.bench_function("greedy_decision_budget_100", |b| {

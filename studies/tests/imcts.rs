@@ -192,6 +192,83 @@ fn a_horizon_too_short_to_see_the_prize_makes_it_myopic() {
 }
 
 #[test]
+fn root_parallel_trees_find_the_prize_whichever_tree_holds_it() {
+    // One tree per root action (more threads than actions are clamped): the tree holding the
+    // step away from the prize must lose to the one holding the step towards it.
+    for threads in [2, 8] {
+        let mut imcts = ImctsPlanner::new(
+            ImctsConfig {
+                iterations: 200,
+                threads,
+                ..ImctsConfig::default()
+            },
+            1,
+        );
+        assert_eq!(imcts.plan(&trap()), Some(Step::Right), "{threads} threads");
+        let stats = imcts.stats();
+        assert_eq!(stats.iterations, 400, "two trees of 200 iterations");
+        let expected = (0.2 + 15.0) / 7.0 / 0.3;
+        assert!((stats.best_value - expected).abs() < 1e-9, "{stats:?}");
+    }
+    // One iteration per root action: one tree of two iterations expands each first step once,
+    // and so do two trees of one; the answers and their values agree.
+    let plan = |iterations, threads| {
+        let mut imcts = ImctsPlanner::new(
+            ImctsConfig {
+                iterations,
+                threads,
+                ..ImctsConfig::default()
+            },
+            1,
+        );
+        let action = imcts.plan(&trap());
+        (action, imcts.stats())
+    };
+    let (one, one_stats) = plan(2, 1);
+    let (two, two_stats) = plan(1, 2);
+    assert_eq!(one, two);
+    assert_eq!(
+        one_stats.best_value.to_bits(),
+        two_stats.best_value.to_bits()
+    );
+    assert_eq!(
+        (one_stats.nodes, two_stats.nodes),
+        (3, 3),
+        "the root and one node per tree"
+    );
+}
+
+#[test]
+fn root_parallel_answers_do_not_depend_on_the_threads_schedule() {
+    // Sampled rewards draw random numbers in every tree: each tree has its own stream from the
+    // planner's seed, so repeated decisions agree to the bit.
+    let s = mars(WorldKind::Rooms);
+    let (world, start, walls) = study_map_with_walls(&s, 5, 1);
+    let mut walled = s.clone();
+    if let Some(walls) = &walls {
+        walled.restrict_motions(|pose, motion| walls.allows(pose, motion));
+    }
+    let mut config = ImctsConfig {
+        threads: 3,
+        iterations: 30,
+        ..ImctsConfig::default()
+    };
+    for reward in [RewardKind::Estimated, RewardKind::Sampled] {
+        config.reward = reward;
+        walled.config.imcts = config;
+        let run = || {
+            let mut policy = MarsPolicy::new(PolicyKind::Imcts, &walled, 9);
+            let out = run_mission(&walled, &world, start, 30, &mut policy, 3);
+            (out.path, out.info_gain.to_bits())
+        };
+        let first = run();
+        for _ in 0..4 {
+            assert_eq!(run(), first, "{reward:?}");
+        }
+    }
+}
+
+#[test]
 fn nothing_affordable_means_no_action() {
     let corridor = Corridor {
         budget: 0,
@@ -233,6 +310,26 @@ fn bad_settings_are_named() {
             ..base
         }),
         "imcts.horizon"
+    );
+    for threads in [0, planning::MAX_THREADS + 1] {
+        assert_eq!(
+            key(ImctsConfig { threads, ..base }),
+            "imcts.threads",
+            "{threads} threads"
+        );
+    }
+    // Trees cut short by a horizon cannot be compared with each other.
+    let horizon = ImctsConfig {
+        horizon: Some(2),
+        ..base
+    };
+    assert!(horizon.validate().is_ok());
+    assert_eq!(
+        key(ImctsConfig {
+            threads: 2,
+            ..horizon
+        }),
+        "imcts.threads"
     );
     // Root actions scored by their sampled gains need samples to score them with.
     assert_eq!(
