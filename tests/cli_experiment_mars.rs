@@ -114,7 +114,7 @@ fn a_config_file_with_an_unknown_key_is_rejected_by_name() {
 #[test]
 fn the_rooms_world_runs_with_imcts_as_the_reference() {
     let out = temp_dir("rooms");
-    let (code, _, stderr) = continuum(&[
+    let (code, stdout, stderr) = continuum(&[
         "experiment",
         "mars",
         "--world",
@@ -136,6 +136,18 @@ fn the_rooms_world_runs_with_imcts_as_the_reference() {
         md.contains("| Sensing budget | Greedy p | Greedy d |"),
         "{md}"
     );
+    // Map 0 replayed per planner: two panels of 32 x 32 cells of 12 pixels, the ridges dark,
+    // the ground the camera saw in full colour and the rest faded.
+    assert!(stdout.contains("paths of map 0 at budget 12"), "{stdout}");
+    let paths = image::open(out.join("paths.png")).unwrap().to_rgb8();
+    assert_eq!(paths.width(), 2 * (32 * 12 + 30) + 30);
+    let count = |rgb: [u8; 3]| paths.pixels().filter(|p| p.0 == rgb).count();
+    assert!(count([60, 60, 60]) > 2 * 100 * 12 * 12, "ridges drawn");
+    let full = [[226, 200, 142], [170, 165, 180], [140, 190, 215]]
+        .map(count)
+        .iter()
+        .sum::<usize>();
+    assert!(full > 2 * 12 * 12, "the camera saw some ground: {full} px");
 }
 
 #[test]

@@ -12,14 +12,16 @@ use knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
 use studies::experiment::{
     run_trials, Column, Metric, Report, Study as _, StudyPlan, StudyPolicy, Trial, TrialKey,
 };
-use studies::mars::{MarsConfig, MarsModel, MarsSetting, MarsStudy, PolicyKind, WorldKind};
+use studies::mars::{MarsConfig, MarsModel, MarsSetting, MarsStudy, PolicyKind, Sensor, WorldKind};
 use studies::mvp::{mvp_map, MvpConfig, MvpPolicyKind, MvpPriors, MvpSetting, MvpStudy};
 
 use super::values::{
     count, open_probability, seconds, MAX_BUDGET, MAX_JOBS, MAX_RUNS, MAX_SEARCH_ITERATIONS,
 };
 use super::{read_settings, write_settings, Failure, InputError as _, RuntimeError as _};
-use crate::report::{box_plot_png, mvp_paths_png, BoxGroup, MvpPathPanel, MvpPathsPicture};
+use crate::report::{
+    box_plot_png, paths_png, stays, BoxGroup, PathPanel, PathsPicture, CLASS_COLOUR_NAMES,
+};
 
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
@@ -353,7 +355,9 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
         seed: args.seed,
     };
     write_settings(&args.out, &setting.config).runtime()?;
-    run_experiment(&MarsStudy::new(&setting), &plan, args.jobs, &args.out)
+    let study = MarsStudy::new(&setting);
+    run_experiment(&study, &plan, args.jobs, &args.out)?;
+    mars_paths(&study, &setting, &net, &plan, &args.out).runtime()
 }
 
 /// Parses `TERRAIN=a1,a2,a3`, the terrain given by name or index.
@@ -438,6 +442,116 @@ fn mvp(args: &MvpArgs) -> Result<(), Failure> {
     mvp_paths(&study, &setting, &plan, &args.out).runtime()
 }
 
+/// The trials of map 0 at `budget`, one per planner of the plan, as the study ran them.
+fn map_zero_trials<P: Copy>(
+    plan: &StudyPlan<P>,
+    budget: u32,
+) -> impl Iterator<Item = TrialKey<P>> + '_ {
+    plan.policies
+        .iter()
+        .enumerate()
+        .map(move |(slot, &policy)| TrialKey {
+            map: 0,
+            budget,
+            policy,
+            slot,
+            seed: plan.seed,
+        })
+}
+
+/// Writes `OUT/paths.png` and says where.
+fn write_paths(out: &Path, budget: u32, picture: &PathsPicture) -> anyhow::Result<()> {
+    let file = out.join("paths.png");
+    paths_png(&file, picture)?;
+    writeln!(
+        std::io::stdout().lock(),
+        "paths of map 0 at budget {budget}: {}",
+        file.display()
+    )?;
+    Ok(())
+}
+
+/// `name (sand), name (grey), name (blue)`: the classes with the colours of `paths.png`.
+fn class_legend(names: &[String; 3]) -> String {
+    names
+        .iter()
+        .zip(CLASS_COLOUR_NAMES)
+        .map(|(n, c)| format!("{n} ({c})"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Replays map 0 at the largest budget for every planner of the plan and writes `paths.png`.
+fn mars_paths(
+    study: &MarsStudy<'_>,
+    setting: &MarsSetting,
+    net: &BayesNet,
+    plan: &StudyPlan<PolicyKind>,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let Some(&budget) = plan.budgets.iter().max() else {
+        return Ok(());
+    };
+    let map = match study.map(plan.seed, 0) {
+        Ok(map) => map,
+        Err(never) => match never {},
+    };
+    let (w, h) = (map.world.grid(), map.world.rows());
+    let mut panels = Vec::new();
+    for key in map_zero_trials(plan, budget) {
+        let policy = key.policy;
+        let mission = study.mission(&map, &key);
+        let cell = |p: &studies::mars::GridPose| p.y as usize * w + p.x as usize;
+        let readings = mission
+            .path
+            .iter()
+            .filter(|(_, a)| a.is_some_and(|a| a.sensor == Sensor::Uv))
+            .filter_map(|(p, _)| setting.uv_cell(*p))
+            .collect();
+        panels.push(PathPanel {
+            caption: format!(
+                "{}: {:.1} nats, {} images, {} UV",
+                StudyPolicy::title(policy),
+                mission.info_gain,
+                mission.camera_actions,
+                mission.uv_actions
+            ),
+            path: mission.path.iter().map(|(p, _)| cell(p)).collect(),
+            readings,
+            seen: (0..w * h).map(|c| mission.belief.camera_saw(c)).collect(),
+        });
+    }
+    let names: Vec<String> = net
+        .var("L")
+        .map(|l| net.variable(l).states.clone())
+        .unwrap_or_default();
+    let names: [String; 3] = [0, 1, 2].map(|i| names.get(i).cloned().unwrap_or_default());
+    let blocked = map.walls.as_ref().map_or_else(Vec::new, |walls| {
+        (0..w * h)
+            .map(|c| !walls.free((c % w) as i32, (c / w) as i32))
+            .collect()
+    });
+    let picture = PathsPicture {
+        width: w,
+        height: h,
+        classes: map.world.location_types().to_vec(),
+        blocked,
+        title: format!(
+            "Mars study ({} world), map 0 of seed {}, budget {budget}: each planner's path",
+            setting.config.world.name(),
+            plan.seed
+        ),
+        legend: format!(
+            "true location type: {}, faded where the camera saw nothing; dark: ridges; black: \
+             path from the start (black dot) to the end (white dot); red: UV readings, larger \
+             where a cell was read again",
+            class_legend(&names)
+        ),
+        panels,
+    };
+    write_paths(out, budget, &picture)
+}
+
 /// Replays map 0 at the largest budget for every planner of the plan and writes `paths.png`.
 fn mvp_paths(
     study: &MvpStudy<'_>,
@@ -450,16 +564,10 @@ fn mvp_paths(
     };
     let world = mvp_map(setting, plan.seed, 0);
     let mut panels = Vec::new();
-    for (slot, &policy) in plan.policies.iter().enumerate() {
-        let key = TrialKey {
-            map: 0,
-            budget,
-            policy,
-            slot,
-            seed: plan.seed,
-        };
+    for key in map_zero_trials(plan, budget) {
+        let policy = key.policy;
         let mission = study.mission(&world, &key)?;
-        panels.push(MvpPathPanel {
+        panels.push(PathPanel {
             caption: format!(
                 "{}: {:.1} nats, {} readings, {} moves",
                 StudyPolicy::title(policy),
@@ -467,7 +575,9 @@ fn mvp_paths(
                 mission.nss_readings,
                 mission.moves
             ),
+            readings: stays(&mission.path),
             path: mission.path,
+            seen: Vec::new(),
         });
     }
     let names = |v| {
@@ -478,22 +588,22 @@ fn mvp_paths(
         .net
         .var("T")
         .context("the MVP network has no variable `T`")?;
-    let picture = MvpPathsPicture {
-        grid: setting.config.grid_cells,
-        terrain: world.terrain().to_vec(),
-        terrain_names: names(t),
+    let g = setting.config.grid_cells;
+    let picture = PathsPicture {
+        width: g,
+        height: g,
+        classes: world.terrain().to_vec(),
+        blocked: Vec::new(),
         title: format!(
             "MVP study, map 0 of seed {}, budget {budget}: each planner's path and spectrometer readings",
             plan.seed
         ),
+        legend: format!(
+            "true terrain: {}; black: path from the start (black dot) to the goal (white dot); \
+             red: spectrometer readings, larger where a cell was read again",
+            class_legend(&names(t))
+        ),
         panels,
     };
-    let file = out.join("paths.png");
-    mvp_paths_png(&file, &picture)?;
-    writeln!(
-        std::io::stdout().lock(),
-        "paths of map 0 at budget {budget}: {}",
-        file.display()
-    )?;
-    Ok(())
+    write_paths(out, budget, &picture)
 }

@@ -1,11 +1,11 @@
 //! Figures and tables for the experiment reports: box plots of per-trial scores, as in the
 //! paper's Fig. 6, line plots of the planners' anytime curves, the mission map and the belief over time, and the
-//! MVP planners' paths.
+//! planners' paths in the Mars and MVP studies.
 
 pub mod boxplot;
 pub mod lines;
 pub mod mission_map;
-pub mod mvp_paths;
+pub mod paths;
 
 pub use boxplot::{box_plot_png, BoxGroup};
 pub use lines::{log_x_lines_png, Panel, Series};
@@ -13,7 +13,7 @@ pub use mission_map::{
     mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot, MissionPicture,
     PlannerRun, Track,
 };
-pub use mvp_paths::{mvp_paths_png, MvpPathPanel, MvpPathsPicture};
+pub use paths::{paths_png, stays, PathPanel, PathsPicture, CLASS_COLOUR_NAMES};
 
 use std::path::Path;
 

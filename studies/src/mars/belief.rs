@@ -107,6 +107,11 @@ impl MarsBelief {
         &self.log_prior
     }
 
+    /// Whether the camera has seen any of a location cell's ground.
+    pub fn camera_saw(&self, cell: usize) -> bool {
+        self.seen_mask(cell).iter().any(|&w| w != 0)
+    }
+
     /// Which rock cells of a location cell have been seen.
     pub(crate) fn seen_mask(&self, cell: usize) -> &[u64] {
         &self.seen[cell * self.words..(cell + 1) * self.words]

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 
 use super::domain::MarsSetting;
 use super::geometry::GridPose;
-use super::mission::{run_mission, MarsPolicy, PolicyKind};
+use super::mission::{run_mission, MarsPolicy, MissionOutcome, PolicyKind};
 use super::rooms::{Walls, WorldKind};
 use super::world::MarsWorld;
 use crate::experiment::{
@@ -92,6 +92,8 @@ pub struct MarsMap {
     pub world: MarsWorld,
     /// The start pose.
     pub start: GridPose,
+    /// In the rooms world, the ridges.
+    pub walls: Option<Walls>,
     /// In the rooms world, the setting with the ridges' motions removed.
     pub walled: Option<MarsSetting>,
 }
@@ -109,6 +111,23 @@ impl<'a> MarsStudy<'a> {
     }
 }
 
+impl MarsStudy<'_> {
+    /// The whole mission of a trial (path and final belief included): what [`Study::trial`]
+    /// summarises, so a trial of the study can be replayed and drawn.
+    pub fn mission(&self, map: &MarsMap, key: &TrialKey<PolicyKind>) -> MissionOutcome {
+        let setting = map.walled.as_ref().unwrap_or(self.setting);
+        let mut planner = MarsPolicy::new(key.policy, setting, key.planner_seed(2));
+        run_mission(
+            setting,
+            &map.world,
+            map.start,
+            key.budget,
+            &mut planner,
+            key.noise_seed(3),
+        )
+    }
+}
+
 impl Study for MarsStudy<'_> {
     type Policy = PolicyKind;
     type Map = MarsMap;
@@ -117,7 +136,7 @@ impl Study for MarsStudy<'_> {
 
     fn map(&self, seed: u64, index: usize) -> Result<MarsMap, Infallible> {
         let (world, start, walls) = study_map_with_walls(self.setting, seed, index);
-        let walled = walls.map(|walls| {
+        let walled = walls.as_ref().map(|walls| {
             let mut s = self.setting.clone();
             s.restrict_motions(|pose, motion| walls.allows(pose, motion));
             s
@@ -125,6 +144,7 @@ impl Study for MarsStudy<'_> {
         Ok(MarsMap {
             world,
             start,
+            walls,
             walled,
         })
     }
@@ -134,16 +154,7 @@ impl Study for MarsStudy<'_> {
         map: &MarsMap,
         key: &TrialKey<PolicyKind>,
     ) -> Result<Outcome<MarsDetail>, Infallible> {
-        let setting = map.walled.as_ref().unwrap_or(self.setting);
-        let mut planner = MarsPolicy::new(key.policy, setting, key.planner_seed(2));
-        let outcome = run_mission(
-            setting,
-            &map.world,
-            map.start,
-            key.budget,
-            &mut planner,
-            key.noise_seed(3),
-        );
+        let outcome = self.mission(map, key);
         Ok(Outcome {
             info_gain: outcome.info_gain,
             recognition: outcome.recognition,
