@@ -434,23 +434,7 @@ impl Search<'_> {
                 total += tree[node].gain;
                 path.push(best);
             }
-            // Rollout: the best estimated gain per unit cost, until the budget or horizon ends.
-            let mut depth = 0;
-            while self.config.horizon.is_none_or(|h| depth < h) {
-                domain.sketch_feasible(sketch, &mut scratch);
-                let mut pick: Option<(D::Action, f64, f64)> = None;
-                for &a in &scratch {
-                    let g = calibrated(domain, sketch, factor, a);
-                    let r = rate(domain, a, g);
-                    if pick.is_none_or(|(_, _, br)| r > br) {
-                        pick = Some((a, g, r));
-                    }
-                }
-                let Some((a, g, _)) = pick else { break };
-                play(domain, sketch, sim.as_mut(), rng, a);
-                total += g;
-                depth += 1;
-            }
+            self.rollout(domain, sketch, sim.as_mut(), rng, &mut scratch, &mut total);
             // Gain per unit of the budget left, whether or not a horizon cut the sequence short:
             // measured, this favours sequences that spend more within the horizon, which is what
             // the MVP study needs (normalising by what was spent loses 4 to 6 nats there).
@@ -482,6 +466,37 @@ impl Search<'_> {
             iterations,
             nodes: tree.len(),
         })
+    }
+}
+
+impl Search<'_> {
+    /// The rollout after the tree: the best estimated gain per unit cost, until the budget or
+    /// the horizon ends. Adds the estimates it takes to `total`, one by one.
+    fn rollout<D: GainModel>(
+        &self,
+        domain: &D,
+        sketch: &mut D::Sketch,
+        mut sim: Option<&mut D::Sim>,
+        rng: &mut PlanRng,
+        scratch: &mut Vec<D::Action>,
+        total: &mut f64,
+    ) {
+        let mut depth = 0;
+        while self.config.horizon.is_none_or(|h| depth < h) {
+            domain.sketch_feasible(sketch, scratch);
+            let mut pick: Option<(D::Action, f64, f64)> = None;
+            for &a in scratch.iter() {
+                let g = calibrated(domain, sketch, &self.factor, a);
+                let r = rate(domain, a, g);
+                if pick.is_none_or(|(_, _, br)| r > br) {
+                    pick = Some((a, g, r));
+                }
+            }
+            let Some((a, g, _)) = pick else { break };
+            play(domain, sketch, sim.as_deref_mut(), rng, a);
+            *total += g;
+            depth += 1;
+        }
     }
 }
 
