@@ -125,10 +125,14 @@ fn the_rooms_world_runs_with_imcts_as_the_reference() {
         "12",
         "--policies",
         "greedy,imcts",
+        "--threads",
+        "2",
         "--out",
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
+    let config = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(config.contains("threads = 2"), "{config}");
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("rooms world"), "{md}");
     assert!(md.contains("baseline minus iMCTS"), "{md}");

@@ -118,6 +118,34 @@ fn bad_mission_requests_exit_with_two() {
     std::fs::write(&file, "[sim.arena]\nwidth_m = -3.0\n").unwrap();
     let (code, _, stderr) = continuum(&["mission", "--config", file.to_str().unwrap(), "--out", o]);
     assert_eq!(code, 2, "{stderr}");
+    // More search trees than the planner allows, and trees with a rollout horizon, are refused
+    // before the mission starts.
+    let (code, _, stderr) = continuum(&["mission", "--threads", "0", "--out", o]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--threads"), "{stderr}");
+    std::fs::write(&file, "[mission.imcts]\nhorizon = 3\n").unwrap();
+    let f = file.to_str().unwrap();
+    let (code, _, stderr) = continuum(&["mission", "--config", f, "--threads", "2", "--out", o]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("mission.imcts.threads"), "{stderr}");
+}
+
+#[test]
+fn threads_grow_that_many_search_trees_and_the_run_records_it() {
+    let dir = temp_dir("threads");
+    let o = dir.to_str().unwrap();
+    let (code, _, stderr) = continuum(&["mission", "--threads", "2", "--no-record", "--out", o]);
+    assert_eq!(code, 0, "{stderr}");
+    let text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    let file: toml::Table = toml::from_str(&text).unwrap();
+    assert_eq!(
+        file["mission"]["imcts"]["threads"].as_integer(),
+        Some(2),
+        "{text}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(doc["info_gain_nats"].as_f64().unwrap() > 0.0, "{doc}");
 }
 
 #[test]

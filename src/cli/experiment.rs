@@ -9,6 +9,7 @@ use anyhow::{anyhow, bail, Context as _};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use knowledge::{mars_network, mvp_network, BayesNet, MAX_HYPER_PARAMETER};
+use planning::MAX_THREADS;
 use studies::experiment::{
     run_trials, Column, Metric, Report, Study as _, StudyPlan, StudyPolicy, Trial, TrialKey,
 };
@@ -106,6 +107,11 @@ pub struct MarsArgs {
     /// Worker threads, 1 to 1024 (default: all cores).
     #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
     jobs: Option<usize>,
+    /// Search trees per informed-MCTS decision, one per thread, 1 to 256 (overrides
+    /// `imcts.threads`; each tree searches a share of the first actions: decision 0008). The
+    /// trees of a decision share the cores with the missions `--jobs` runs side by side.
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_THREADS>)]
+    threads: Option<usize>,
     /// A TOML file of study settings (see `MarsConfig`); unknown keys are errors.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -333,6 +339,9 @@ fn mars(args: &MarsArgs) -> Result<(), Failure> {
     }
     if let Some(t) = args.time_limit {
         config.mcts.time_limit_s = Some(t);
+    }
+    if let Some(t) = args.threads {
+        config.imcts.threads = t;
     }
     if let Some(name) = &args.world {
         config.world = WorldKind::parse(name.trim())

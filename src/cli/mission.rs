@@ -24,6 +24,8 @@ use crate::report::{
     box_plot_png, mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot,
     BoxGroup, MissionPicture, PlannerRun, Track,
 };
+use autonomy::mission::MissionConfig;
+use planning::MAX_THREADS;
 
 pub use marslab::MissionFile;
 
@@ -37,6 +39,19 @@ pub(super) fn load(path: Option<&Path>) -> anyhow::Result<MissionFile> {
     file.validate()
         .with_context(|| format!("configuration {}", path.display()))?;
     Ok(file)
+}
+
+/// `--threads` over the mission's planner settings, checked with the rest of them (a horizon
+/// from the file and more than one tree cannot go together).
+pub(super) fn with_threads(
+    mut mission: MissionConfig,
+    threads: Option<usize>,
+) -> anyhow::Result<MissionConfig> {
+    if let Some(t) = threads {
+        mission.imcts.threads = t;
+        mission.validate().context("--threads")?;
+    }
+    Ok(mission)
 }
 
 #[derive(Debug, Args)]
@@ -60,6 +75,10 @@ pub struct MissionArgs {
     /// (the lab is the seed's).
     #[arg(long, value_name = "N")]
     trial: Option<usize>,
+    /// Search trees per informed-MCTS decision, one per thread, 1 to 256 (overrides
+    /// `mission.imcts.threads`; each tree searches a share of the first actions: decision 0008).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_THREADS>)]
+    threads: Option<usize>,
 }
 
 #[derive(Debug, Args)]
@@ -79,6 +98,10 @@ pub struct MarsLabArgs {
     /// Worker threads, 1 to 1024 (default: all cores).
     #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
     jobs: Option<usize>,
+    /// Search trees per informed-MCTS decision, one per thread, 1 to 256 (overrides
+    /// `mission.imcts.threads`; each tree searches a share of the first actions: decision 0008).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_THREADS>)]
+    threads: Option<usize>,
     /// Output folder.
     #[arg(long, default_value = "out/experiment-marslab")]
     out: PathBuf,
@@ -477,7 +500,8 @@ pub(super) fn belief_snapshot(
 
 pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let policy = parse_policy(&args.policy).input()?;
-    let file = load(args.config.as_deref()).input()?;
+    let mut file = load(args.config.as_deref()).input()?;
+    file.mission = with_threads(file.mission, args.threads).input()?;
     write_settings(&args.out, &file).runtime()?;
     let wall = Instant::now();
     let record = (!args.no_record).then(|| args.out.join("mission.mcap"));
@@ -655,7 +679,8 @@ pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
     if policies.is_empty() {
         return Err(anyhow!("--policies: give at least one policy")).input();
     }
-    let file = load(args.config.as_deref()).input()?;
+    let mut file = load(args.config.as_deref()).input()?;
+    file.mission = with_threads(file.mission, args.threads).input()?;
     // Fail on a bad lab or mission before the trials start.
     fly(&file, policies[0], args.seed, 0, None)?;
     write_settings(&args.out, &file).runtime()?;

@@ -20,10 +20,11 @@ use studies::mars::{MarsBelief, MarsPolicy, Sensor};
 
 use super::mission::{
     belief_snapshot, end_text, hardware_failure, parse_policy, picture_title, prepare, recognition,
-    run_recorded, step_json, write_pictures, MissionFile, PictureParts,
+    run_recorded, step_json, with_threads, write_pictures, MissionFile, PictureParts,
 };
-use super::values::{domain_id, rate_hz, seconds};
+use super::values::{count, domain_id, rate_hz, seconds};
 use super::{parse_settings, write_settings, Failure, InputError as _, RuntimeError as _};
+use planning::MAX_THREADS;
 
 /// A rover file: the ROS 2 interface, the mission, and the lab model that gives the a-priori
 /// map (and, for a simulated rover, the ground truth).
@@ -109,6 +110,10 @@ pub struct RoverArgs {
     /// Do not record the run to `OUT/mission.mcap`.
     #[arg(long)]
     no_record: bool,
+    /// Search trees per informed-MCTS decision, one per thread, 1 to 256 (overrides
+    /// `mission.imcts.threads`; each tree searches a share of the first actions: decision 0008).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_THREADS>)]
+    threads: Option<usize>,
 }
 
 #[derive(Debug, Args)]
@@ -140,6 +145,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     if let Some(d) = args.domain_id {
         file.ros2.domain_id = d;
     }
+    file.mission = with_threads(file.mission, args.threads).input()?;
     write_settings(&args.out, &file).runtime()?;
     let mission_file = MissionFile {
         mission: file.mission.clone(),
