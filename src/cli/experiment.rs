@@ -31,7 +31,7 @@ pub enum ExperimentCommand {
     /// The MVP study: learning P(water | terrain) online (paper Sec. VII, Tables IV to VII).
     Mvp(MvpArgs),
     /// The rover experiment in the simulated Mars Lab (paper Table III).
-    Marslab(super::mission::MarsLabArgs),
+    Marslab(super::lab_experiment::MarsLabArgs),
     /// The MVP field-data experiment on (ground image, NSS count) pairs (paper Sec. VII-E).
     #[command(name = "mvp-data")]
     MvpData(super::field::MvpDataArgs),
@@ -127,7 +127,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<(), Failure> {
     match cmd {
         ExperimentCommand::Mars(args) => mars(&args),
         ExperimentCommand::Mvp(args) => mvp(&args),
-        ExperimentCommand::Marslab(args) => super::mission::marslab(&args),
+        ExperimentCommand::Marslab(args) => super::lab_experiment::marslab(&args),
         ExperimentCommand::MvpData(args) => super::field::mvp_data(&args),
         ExperimentCommand::MvpSynth(args) => super::field::synth(&args),
         ExperimentCommand::Planners(args) => super::anytime::planners(&args),

@@ -1,5 +1,6 @@
-//! `continuum mission` (one closed-loop mission in the simulated Mars Lab) and
-//! `continuum experiment marslab` (the rover experiment of the paper's Table III).
+//! `continuum mission`: one closed-loop mission in the simulated Mars Lab, and what the rover
+//! command and `experiment marslab` (`lab_experiment.rs`) share with it: loading the mission
+//! file, flying a mission, its scores and pictures.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -12,17 +13,13 @@ use datasets::{Recorder, RecorderOptions, RecordingStats};
 use hal::{ArmCamera as _, Pose2};
 use marslab::LabMission;
 use planning::derive_seed;
-use rayon::prelude::*;
 use simrover::LocationType;
-use studies::experiment::{p_text, pairs_to_resolve_text, RESOLUTION_POWER};
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind, Sensor, LOCATION_TYPES};
-use studies::stats::{paired_comparison, summary};
 
-use super::values::{count, MAX_JOBS, MAX_RUNS};
+use super::values::count;
 use super::{read_settings, write_settings, Failure, InputError as _, RuntimeError as _};
 use crate::report::{
-    box_plot_png, mission_map_png, planners_png, timeline_gif, timeline_png, BeliefSnapshot,
-    BoxGroup, MissionPicture, PlannerRun, Track,
+    mission_map_png, timeline_gif, timeline_png, BeliefSnapshot, MissionPicture, Track,
 };
 use autonomy::mission::MissionConfig;
 use planning::MAX_THREADS;
@@ -81,32 +78,6 @@ pub struct MissionArgs {
     threads: Option<usize>,
 }
 
-#[derive(Debug, Args)]
-pub struct MarsLabArgs {
-    /// Trials (random start poses, the same for every policy; at most 10000).
-    #[arg(long, default_value_t = 20, allow_negative_numbers = true, value_parser = count::<1, MAX_RUNS>)]
-    trials: usize,
-    /// Policies, comma-separated.
-    #[arg(long, default_value = "random,greedy,mcts,imcts")]
-    policies: String,
-    /// Seed of the lab and the trials.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
-    seed: u64,
-    /// A TOML mission file with `[mission]` and `[sim]` tables.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Worker threads, 1 to 1024 (default: all cores).
-    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_JOBS>)]
-    jobs: Option<usize>,
-    /// Search trees per informed-MCTS decision, one per thread, 1 to 256 (overrides
-    /// `mission.imcts.threads`; each tree searches a share of the first actions: decision 0008).
-    #[arg(long, allow_negative_numbers = true, value_parser = count::<1, MAX_THREADS>)]
-    threads: Option<usize>,
-    /// Output folder.
-    #[arg(long, default_value = "out/experiment-marslab")]
-    out: PathBuf,
-}
-
 pub(super) fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
     PolicyKind::parse(name.trim()).ok_or_else(|| {
         anyhow!(
@@ -117,14 +88,14 @@ pub(super) fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
 }
 
 /// One mission's outcome with its ground-truth scores.
-struct Outcome {
-    log: MissionLog,
-    recognition: f64,
+pub(super) struct Outcome {
+    pub(super) log: MissionLog,
+    pub(super) recognition: f64,
     /// Recognition over the cells the rover can reach from its start.
-    recognition_reachable: f64,
+    pub(super) recognition_reachable: f64,
     /// The share of the lab's cells (with a known type) the rover can reach.
-    reachable_share: f64,
-    collisions: usize,
+    pub(super) reachable_share: f64,
+    pub(super) collisions: usize,
     truth: Vec<Option<usize>>,
     start: Pose2,
     /// What the recording holds, or why it failed (when recording).
@@ -139,7 +110,7 @@ struct Outcome {
 
 impl Outcome {
     /// What the mission's pictures are drawn from, on location cells of `cell_m`.
-    fn picture_parts(&self, cell_m: f64) -> PictureParts<'_> {
+    pub(super) fn picture_parts(&self, cell_m: f64) -> PictureParts<'_> {
         PictureParts {
             occupancy: &self.occupancy,
             arena_m: self.arena_m,
@@ -154,7 +125,7 @@ impl Outcome {
 }
 
 /// Actions of a mission with the camera and with the UV lamp.
-fn sensor_counts(log: &MissionLog) -> (usize, usize) {
+pub(super) fn sensor_counts(log: &MissionLog) -> (usize, usize) {
     let cameras = log
         .steps
         .iter()
@@ -215,7 +186,7 @@ pub(super) fn recognition(log: &MissionLog, truth: &[Option<usize>]) -> f64 {
 }
 
 /// The recognition score of a belief that knows nothing: one over the number of location types.
-const UNIFORM_RECOGNITION: f64 = 1.0 / LOCATION_TYPES as f64;
+pub(super) const UNIFORM_RECOGNITION: f64 = 1.0 / LOCATION_TYPES as f64;
 
 /// What a recording holds, or why it failed.
 pub(super) type RecordingOutcome = Option<Result<RecordingStats, String>>;
@@ -281,7 +252,7 @@ pub(super) fn run_recorded<R: hal::Rover>(
 /// Builds the lab and the mission, puts the rover at a random safe start and runs the mission.
 /// A lab or mission that cannot be built is bad input (exit code 2); a failure while running,
 /// such as a recording that cannot be written, is exit code 1.
-fn fly(
+pub(super) fn fly(
     file: &MissionFile,
     policy: PolicyKind,
     lab_seed: u64,
@@ -426,7 +397,7 @@ fn obstacle_squares(occ: &hal::OccupancyGrid) -> Vec<(f64, f64, f64)> {
 
 impl PictureParts<'_> {
     /// The mission's path from its start, its footprints seen through its camera, and its rocks.
-    fn track(&self) -> Track {
+    pub(super) fn track(&self) -> Track {
         let steps = &self.log.steps;
         let mut path = vec![self.start];
         path.extend(
@@ -455,7 +426,7 @@ pub(super) fn cell_beliefs(belief: &MarsBelief) -> Vec<[f64; 3]> {
 }
 
 /// The mission's picture: the site, the truth, the final belief and the mission's track.
-fn mission_picture(parts: &PictureParts<'_>, title: String) -> MissionPicture {
+pub(super) fn mission_picture(parts: &PictureParts<'_>, title: String) -> MissionPicture {
     let log = parts.log;
     MissionPicture {
         arena_m: parts.arena_m,
@@ -627,310 +598,5 @@ pub(super) fn hardware_failure(end: &MissionEnd, out: &Path) -> Result<(), Failu
         ))
         .runtime(),
         MissionEnd::BudgetSpent | MissionEnd::NoFeasibleAction => Ok(()),
-    }
-}
-
-/// Writes trial 0 as every policy ran it: the lab's truth, then each policy's final belief with
-/// its path, footprints and rocks, in the order of `policies`.
-fn write_planners_png(
-    path: &Path,
-    cell_m: f64,
-    seed: u64,
-    policies: &[PolicyKind],
-    runs: &[(PolicyKind, Outcome)],
-) -> anyhow::Result<()> {
-    let Some((_, any)) = runs.first() else {
-        return Ok(());
-    };
-    // The lab as any of the runs saw it; `planners_png` draws each run's own track.
-    let picture = mission_picture(
-        &any.picture_parts(cell_m),
-        format!("Mars Lab, seed {seed}, trial 0: each planner's path and final belief"),
-    );
-    let runs: Vec<PlannerRun> = policies
-        .iter()
-        .filter_map(|p| runs.iter().find(|(q, _)| q == p))
-        .map(|(p, o)| {
-            let (cameras, uvs) = sensor_counts(&o.log);
-            PlannerRun {
-                caption: format!(
-                    "{}: {:.1} nats, recognition {:.3}, {cameras} camera + {uvs} UV actions, {} rocks",
-                    p.name(),
-                    o.log.info_gain(),
-                    o.recognition,
-                    o.log.rocks_known
-                ),
-                belief: cell_beliefs(&o.log.belief),
-                track: o.picture_parts(cell_m).track(),
-            }
-        })
-        .collect();
-    planners_png(path, &picture, &runs)
-}
-
-pub fn marslab(args: &MarsLabArgs) -> Result<(), Failure> {
-    let policies: Vec<PolicyKind> = args
-        .policies
-        .split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(parse_policy)
-        .collect::<anyhow::Result<_>>()
-        .input()?;
-    if policies.is_empty() {
-        return Err(anyhow!("--policies: give at least one policy")).input();
-    }
-    let mut file = load(args.config.as_deref()).input()?;
-    file.mission = with_threads(file.mission, args.threads).input()?;
-    // Fail on a bad lab or mission before the trials start.
-    fly(&file, policies[0], args.seed, 0, None)?;
-    write_settings(&args.out, &file).runtime()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .runtime()?;
-    let bar = indicatif::ProgressBar::new((args.trials * policies.len()) as u64);
-    let jobs: Vec<(usize, PolicyKind)> = (0..args.trials)
-        .flat_map(|t| policies.iter().map(move |&p| (t, p)))
-        .collect();
-    // Each mission is reduced to its row as soon as it ends; only trial 0's missions, which
-    // `paths.png` draws, are kept whole, so memory does not grow with `--trials`.
-    type Done = Result<(LabTrial, Option<Outcome>), Failure>;
-    let results: Vec<Done> = pool.install(|| {
-        jobs.par_iter()
-            .map(|&(t, p)| {
-                let r = fly(&file, p, args.seed, marslab::trial_seed(args.seed, t), None);
-                bar.inc(1);
-                r.map(|o| (LabTrial::of(t, p, &o), (t == 0).then_some(o)))
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let mut rows: Vec<LabTrial> = Vec::new();
-    let mut first_trial: Vec<(PolicyKind, Outcome)> = Vec::new();
-    for r in results {
-        let (row, kept) = r?;
-        if let Some(o) = kept {
-            first_trial.push((row.policy, o));
-        }
-        rows.push(row);
-    }
-    write_planners_png(
-        &args.out.join("paths.png"),
-        file.mission.cell_size_m,
-        args.seed,
-        &policies,
-        &first_trial,
-    )
-    .runtime()?;
-    let csv_path = args.out.join("trials.csv");
-    let mut w = csv::Writer::from_path(&csv_path)
-        .with_context(|| format!("writing {}", csv_path.display()))
-        .runtime()?;
-    w.write_record([
-        "trial",
-        "policy",
-        "info_gain_nats",
-        "recognition",
-        "recognition_reachable",
-        "reachable_share",
-        "collisions",
-        "spent",
-        "end",
-        "camera_actions",
-        "uv_actions",
-        "cells_visited",
-        "rocks_registered",
-    ])
-    .runtime()?;
-    for r in &rows {
-        w.write_record([
-            r.trial.to_string(),
-            r.policy.name().to_string(),
-            format!("{:.6}", r.info_gain),
-            format!("{:.6}", r.recognition),
-            format!("{:.6}", r.recognition_reachable),
-            format!("{:.4}", r.reachable_share),
-            r.collisions.to_string(),
-            r.spent.to_string(),
-            r.end.clone(),
-            r.camera_actions.to_string(),
-            r.uv_actions.to_string(),
-            r.cells_visited.to_string(),
-            r.rocks_registered.to_string(),
-        ])
-        .runtime()?;
-    }
-    w.flush().runtime()?;
-    let metric = |p: PolicyKind, f: fn(&LabTrial) -> f64| -> Vec<f64> {
-        let mut v: Vec<(usize, f64)> = rows
-            .iter()
-            .filter(|r| r.policy == p)
-            .map(|r| (r.trial, f(r)))
-            .collect();
-        v.sort_by_key(|x| x.0);
-        v.into_iter().map(|x| x.1).collect()
-    };
-    let gain = |r: &LabTrial| r.info_gain;
-    let recog = |r: &LabTrial| r.recognition;
-    let reach = |r: &LabTrial| r.recognition_reachable;
-    let share = summary(&rows.iter().map(|r| r.reachable_share).collect::<Vec<_>>());
-    let mut md = String::from("# Mars Lab rover experiment (paper Table III)\n\n");
-    md.push_str(&format!(
-        "{} trials from random start poses (the same for every policy), budget {}, camera cost {}, UV cost {}, seed {}. \
-         Recognition: the mean belief in the true location type over all cells of the lab (the paper's score; \
-         {UNIFORM_RECOGNITION:.4} for a belief that knows nothing) and over the cells the rover can reach from its start \
-         ({:.0}% of the lab on average).\n\n",
-        args.trials, file.mission.budget, file.mission.camera_cost, file.mission.uv_cost, args.seed,
-        100.0 * share.mean
-    ));
-    md.push_str(
-        "| Policy | Information Gain | Recognition Score | over reachable cells | collisions |\n|---|---|---|---|---|\n",
-    );
-    for &p in &policies {
-        let (g, r, rr) = (
-            summary(&metric(p, gain)),
-            summary(&metric(p, recog)),
-            summary(&metric(p, reach)),
-        );
-        let c: usize = rows
-            .iter()
-            .filter(|x| x.policy == p)
-            .map(|x| x.collisions)
-            .sum();
-        md.push_str(&format!(
-            "| {} | {:.2} ({:.2}) | {:.4} ({:.4}) | {:.4} ({:.4}) | {c} |\n",
-            p.name(),
-            g.mean,
-            g.sd,
-            r.mean,
-            r.sd,
-            rr.mean,
-            rr.sd
-        ));
-    }
-    md.push_str(
-        "\nWhat the rover did, mean per mission: actions with each sensor, distinct lattice cells \
-         stood on (the start included) and rocks registered.\n\n\
-         | Policy | camera | UV | cells | rocks |\n|---|---|---|---|---|\n",
-    );
-    for &p in &policies {
-        let mean = |f: fn(&LabTrial) -> usize| {
-            let v: Vec<f64> = rows
-                .iter()
-                .filter(|x| x.policy == p)
-                .map(|x| f(x) as f64)
-                .collect();
-            summary(&v).mean
-        };
-        md.push_str(&format!(
-            "| {} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
-            p.name(),
-            mean(|x| x.camera_actions),
-            mean(|x| x.uv_actions),
-            mean(|x| x.cells_visited),
-            mean(|x| x.rocks_registered),
-        ));
-    }
-    if let Some(reference) = studies::mars::reference_policy(&policies) {
-        let name = reference.name();
-        md.push_str(&format!("\nEach baseline against {name} (paired t-test over trials; d = (mean baseline - mean {name}) / pooled SD; trials to resolve: how many trials a paired t-test needs to find the gain's difference at p < 0.05 and p < 0.01 with {power:.0}% probability, if the difference and its spread measured here are the true ones):\n\n| Policy | gain p | gain d | trials to resolve the gain | recognition p | recognition d |\n|---|---|---|---|---|---|\n", power = RESOLUTION_POWER * 100.0));
-        for &p in policies.iter().filter(|p| **p != reference) {
-            let g = paired_comparison(&metric(p, gain), &metric(reference, gain));
-            let r = paired_comparison(&metric(p, recog), &metric(reference, recog));
-            if let (Ok(g), Ok(r)) = (g, r) {
-                md.push_str(&format!(
-                    "| {} | {} | {:.2} | {} / {} | {} | {:.2} |\n",
-                    p.name(),
-                    p_text(g.p_two_sided),
-                    g.cohens_d,
-                    pairs_to_resolve_text(&g, 0.05),
-                    pairs_to_resolve_text(&g, 0.01),
-                    p_text(r.p_two_sided),
-                    r.cohens_d
-                ));
-            }
-        }
-    }
-    for (file_name, label, f) in [
-        (
-            "info_gain.png",
-            "information gain (nats)",
-            gain as fn(&LabTrial) -> f64,
-        ),
-        ("recognition.png", "recognition score", recog),
-    ] {
-        let group = BoxGroup {
-            label: format!("budget {}", file.mission.budget),
-            series: policies
-                .iter()
-                .map(|&p| (p.name().to_string(), metric(p, f)))
-                .collect(),
-        };
-        box_plot_png(
-            &args.out.join(file_name),
-            &format!("Mars Lab, {} trials", args.trials),
-            "sensing budget",
-            label,
-            &[group],
-        )
-        .runtime()?;
-    }
-    let md_path = args.out.join("summary.md");
-    std::fs::write(&md_path, &md)
-        .with_context(|| format!("writing {}", md_path.display()))
-        .runtime()?;
-    let mut out = std::io::stdout().lock();
-    writeln!(
-        out,
-        "{md}\nresults in {} (summary.md, config.toml, trials.csv, info_gain.png, recognition.png, paths.png)",
-        args.out.display()
-    )
-    .runtime()?;
-    Ok(())
-}
-
-/// One trial of the Mars Lab experiment.
-struct LabTrial {
-    trial: usize,
-    policy: PolicyKind,
-    info_gain: f64,
-    recognition: f64,
-    recognition_reachable: f64,
-    reachable_share: f64,
-    collisions: usize,
-    spent: u32,
-    end: String,
-    camera_actions: usize,
-    uv_actions: usize,
-    /// Distinct lattice cells the rover stood on, its start included.
-    cells_visited: usize,
-    rocks_registered: usize,
-}
-
-impl LabTrial {
-    /// The row of trial `trial` of `policy`, from its mission.
-    fn of(trial: usize, policy: PolicyKind, o: &Outcome) -> Self {
-        let (cameras, uvs) = sensor_counts(&o.log);
-        let mut cells: Vec<(i32, i32)> = std::iter::once(o.log.start)
-            .chain(o.log.steps.iter().map(|s| s.to))
-            .map(|p| (p.x, p.y))
-            .collect();
-        cells.sort_unstable();
-        cells.dedup();
-        Self {
-            trial,
-            policy,
-            info_gain: o.log.info_gain(),
-            recognition: o.recognition,
-            recognition_reachable: o.recognition_reachable,
-            reachable_share: o.reachable_share,
-            collisions: o.collisions,
-            spent: o.log.spent,
-            end: end_text(&o.log.end),
-            camera_actions: cameras,
-            uv_actions: uvs,
-            cells_visited: cells.len(),
-            rocks_registered: o.log.rocks_known,
-        }
     }
 }

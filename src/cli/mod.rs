@@ -5,6 +5,7 @@ mod bn;
 mod dataset;
 mod experiment;
 mod field;
+mod lab_experiment;
 mod mission;
 mod perceive;
 mod ros2;
