@@ -4,12 +4,14 @@
 
 mod config;
 mod executive;
+mod log;
 mod registry;
+mod setup;
 
 pub use config::{CameraModelConfig, MissionConfig, MissionConfigError};
-pub use executive::{
-    perceive_frame, run_mission, run_mission_observed, HardwareFailure, MissionEnd, MissionError,
-    MissionLog, MissionSetup, MissionSite, MissionTimings, Perceived, StepNote, StepRecord,
-    UnusableFrame,
+pub use executive::{perceive_frame, run_mission, run_mission_observed, Perceived};
+pub use log::{
+    HardwareFailure, MissionEnd, MissionLog, MissionTimings, StepNote, StepRecord, UnusableFrame,
 };
 pub use registry::{MapPlacement, RockRegistry};
+pub use setup::{MissionError, MissionSetup, MissionSite};
