@@ -144,7 +144,9 @@ impl Renderer {
         }
     }
 
-    /// Renders the frame the camera sees from `pose` (the rover's true pose).
+    /// Renders the frame the camera sees from `pose` (the rover's true pose): the ground, the
+    /// obstacles, the rocks' cast shadows and then the rocks, then the frame's exposure and the
+    /// sensor's noise.
     pub(crate) fn render(
         &self,
         layout: &Layout,
@@ -154,125 +156,95 @@ impl Renderer {
         rng: &mut dyn RngCore,
     ) -> Result<(Frame, FrameTruth), hal::HalError> {
         let (w, h) = (camera.width, camera.height);
-        let n = w as usize * h as usize;
         let pose = view.pose;
         let p00 = camera.pixel_to_world(pose, 0.5, 0.5);
         let p10 = camera.pixel_to_world(pose, 1.5, 0.5);
         let p01 = camera.pixel_to_world(pose, 0.5, 1.5);
-        let du = (p10.0 - p00.0, p10.1 - p00.1);
-        let dv = (p01.0 - p00.0, p01.1 - p00.1);
-        const INV_TEXEL: f64 = 1.0 / TEXEL_M;
-        const INV_COARSE: f64 = 1.0 / COARSE_TEXEL_M;
-        let world_at = |u: f64, v: f64| (p00.0 + u * du.0 + v * dv.0, p00.1 + u * du.1 + v * dv.1);
-
-        let mut albedo = vec![[0f32; 3]; n];
-        let mut shade = vec![1f32; n];
-        let mut glow = vec![0f32; n];
-        let mut labels = vec![0u32; n];
-        let mut shadow = vec![false; n];
-        let mut location_pixels = [0usize; 3];
-        let mut powder_level = vec![u8::MAX; n];
-        let mut powder_quantity = vec![0f32; n];
-        let coverage = config.powder.max_coverage;
-
-        // Ground: albedo from the smoothed region colours and world-anchored grain; powder.
-        for v in 0..h {
-            for u in 0..w {
-                let i = v as usize * w as usize + u as usize;
-                let (x, y) = world_at(f64::from(u), f64::from(v));
-                let (tx, ty) = (
-                    (x * INV_TEXEL).floor() as i64,
-                    (y * INV_TEXEL).floor() as i64,
-                );
-                let (cx, cy) = (
-                    (x * INV_COARSE).floor() as i64,
-                    (y * INV_COARSE).floor() as i64,
-                );
-                match layout.locations.at(x, y) {
-                    Some(location) => {
-                        location_pixels[location.index()] += 1;
-                        let base = layout.ground_albedo(x, y);
-                        let g = 1.0
-                            + 0.12 * self.grain_fine.at(tx, ty)
-                            + 0.08 * self.grain_coarse.at(cx, cy);
-                        albedo[i] = base.map(|c| c * g);
-                        if let Some(p) = layout.powder.at(x, y, location) {
-                            powder_level[i] = p.level.index() as u8;
-                            powder_quantity[i] = p.quantity as f32;
-                            let grain = self.powder.at(tx, ty);
-                            if f64::from(grain) < p.quantity * coverage {
-                                glow[i] = 0.7 + 0.3 * (grain / (coverage as f32).max(1e-3));
-                            }
-                        }
-                    }
-                    None => {
-                        albedo[i] = [0.18, 0.18, 0.19];
-                        labels[i] = OBSTACLE_LABEL;
-                    }
-                }
-            }
-        }
+        let px = Pixels {
+            w,
+            h,
+            p00,
+            du: (p10.0 - p00.0, p10.1 - p00.1),
+            dv: (p01.0 - p00.0, p01.1 - p00.1),
+        };
+        let mut canvas = Canvas::new(w as usize * h as usize);
+        self.paint_ground(&mut canvas, &px, layout, config.powder.max_coverage);
 
         // Footprint bounds in the world, grown by the largest rock and its shadow.
         let corners = [
-            world_at(-0.5, -0.5),
-            world_at(f64::from(w) - 0.5, -0.5),
-            world_at(-0.5, f64::from(h) - 0.5),
-            world_at(f64::from(w) - 0.5, f64::from(h) - 0.5),
+            px.world(-0.5, -0.5),
+            px.world(f64::from(w) - 0.5, -0.5),
+            px.world(-0.5, f64::from(h) - 0.5),
+            px.world(f64::from(w) - 0.5, f64::from(h) - 0.5),
         ];
         let (mut x0, mut y0, mut x1, mut y1) = geom::bounds(&corners);
-        let l = &config.lighting;
-        let (az, el) = (l.azimuth_deg.to_radians(), l.elevation_deg.to_radians());
-        let light = (az.cos() * el.cos(), az.sin() * el.cos(), el.sin());
-        let shadow_per_height = 1.0 / el.tan();
-        let grow = layout.max_rock_radius_m * (1.0 + l.rock_height_ratio * shadow_per_height);
+        let light = Light::of(&config.lighting);
+        let grow = layout.max_rock_radius_m
+            * (1.0 + config.lighting.rock_height_ratio * light.shadow_per_height);
         x0 -= grow;
         y0 -= grow;
         x1 += grow;
         y1 += grow;
         let to_px = |p: &P2| camera.world_to_pixel(pose, p.0, p.1);
-
-        // Obstacles, flat-topped.
-        for o in &layout.obstacles {
-            let (ox0, oy0, ox1, oy1) = geom::bounds(&o.outline_m);
-            if ox1 < x0 || ox0 > x1 || oy1 < y0 || oy0 > y1 {
-                continue;
-            }
-            let colour = match o.kind {
-                ObstacleKind::Wall | ObstacleKind::Support => [0.62, 0.61, 0.58],
-                ObstacleKind::LargeRock => [0.36, 0.31, 0.27],
-            };
-            let poly: Vec<P2> = o.outline_m.iter().map(to_px).collect();
-            geom::fill_polygon(&poly, w, h, |u, v| {
-                let i = v as usize * w as usize + u as usize;
-                albedo[i] = colour;
-                labels[i] = OBSTACLE_LABEL;
-                glow[i] = 0.0;
-            });
-        }
-
+        paint_obstacles(&mut canvas, &px, layout, (x0, y0, x1, y1), &to_px);
         let candidates = layout.rock_index.query(x0, y0, x1, y1);
         // Cast shadows first, then the rocks over them.
-        for &id in &candidates {
-            let Some(rock) = layout.rocks.get(id as usize) else {
-                continue;
-            };
-            let len = rock.height_m * shadow_per_height;
-            let (ox, oy) = (-light.0 / el.cos() * len, -light.1 / el.cos() * len);
-            let mut pts = rock.outline_m.clone();
-            pts.extend(rock.outline_m.iter().map(|p| (p.0 + ox, p.1 + oy)));
-            let hull: Vec<P2> = geom::convex_hull(&pts).iter().map(to_px).collect();
-            geom::fill_polygon(&hull, w, h, |u, v| {
-                let i = v as usize * w as usize + u as usize;
-                if labels[i] == 0 && !shadow[i] {
-                    shadow[i] = true;
-                    shade[i] = l.shadow_factor as f32;
+        paint_shadows(&mut canvas, &px, layout, &candidates, &light, &to_px);
+        let rocks_seen = self.paint_rocks(&mut canvas, &px, layout, &candidates, &light, &to_px);
+        let data = expose(&canvas, &px, config, view.uv_on, rng);
+        let frame = Frame::new(view.stamp_s, w, h, PixelEncoding::Rgb8, data)?;
+        Ok((frame, canvas.truth(view, w, h, rocks_seen)))
+    }
+
+    /// Ground: albedo from the smoothed region colours and world-anchored grain; powder.
+    fn paint_ground(&self, c: &mut Canvas, px: &Pixels, layout: &Layout, coverage: f64) {
+        for v in 0..px.h {
+            for u in 0..px.w {
+                let i = px.index(u, v);
+                let (x, y) = px.world(f64::from(u), f64::from(v));
+                let (tx, ty) = texel(x, y, INV_TEXEL);
+                let (cx, cy) = texel(x, y, INV_COARSE);
+                match layout.locations.at(x, y) {
+                    Some(location) => {
+                        c.location_pixels[location.index()] += 1;
+                        let base = layout.ground_albedo(x, y);
+                        let g = 1.0
+                            + 0.12 * self.grain_fine.at(tx, ty)
+                            + 0.08 * self.grain_coarse.at(cx, cy);
+                        c.albedo[i] = base.map(|c| c * g);
+                        if let Some(p) = layout.powder.at(x, y, location) {
+                            c.powder_level[i] = p.level.index() as u8;
+                            c.powder_quantity[i] = p.quantity as f32;
+                            let grain = self.powder.at(tx, ty);
+                            if f64::from(grain) < p.quantity * coverage {
+                                c.glow[i] = 0.7 + 0.3 * (grain / (coverage as f32).max(1e-3));
+                            }
+                        }
+                    }
+                    None => {
+                        c.albedo[i] = [0.18, 0.18, 0.19];
+                        c.labels[i] = OBSTACLE_LABEL;
+                    }
                 }
-            });
+            }
         }
-        let flat = l.ambient + (1.0 - l.ambient) * light.2;
+    }
+
+    /// The rocks over the ground and shadows, shaded as domes; the rocks the frame shows.
+    fn paint_rocks(
+        &self,
+        c: &mut Canvas,
+        px: &Pixels,
+        layout: &Layout,
+        candidates: &[u32],
+        light: &Light,
+        to_px: &dyn Fn(&P2) -> P2,
+    ) -> Vec<VisibleRock> {
+        let (w, h) = (px.w, px.h);
+        let (ambient, dir) = (light.ambient, light.dir);
+        let flat = ambient + (1.0 - ambient) * dir.2;
         let mut rocks_seen = Vec::new();
-        for &id in &candidates {
+        for &id in candidates {
             let Some(rock) = layout.rocks.get(id as usize) else {
                 continue;
             };
@@ -283,11 +255,11 @@ impl Renderer {
             let mut pixels = 0usize;
             let offset = i64::from(id) * 131;
             geom::fill_polygon(&poly, w, h, |u, v| {
-                let i = v as usize * w as usize + u as usize;
-                if labels[i] == OBSTACLE_LABEL {
+                let i = px.index(u, v);
+                if c.labels[i] == OBSTACLE_LABEL {
                     return;
                 }
-                let (x, y) = world_at(f64::from(u), f64::from(v));
+                let (x, y) = px.world(f64::from(u), f64::from(v));
                 let (dx, dy) = (x - rock.centre_m.0, y - rock.centre_m.1);
                 let dist = dx.hypot(dy);
                 let rho = if dist > 0.0 {
@@ -303,18 +275,15 @@ impl Renderer {
                     (0.0, 0.0)
                 };
                 let norm = (nx * nx + ny * ny + 1.0).sqrt();
-                let ndotl = ((nx * light.0 + ny * light.1 + light.2) / norm).max(0.0);
-                let s = (l.ambient + (1.0 - l.ambient) * ndotl) / flat;
-                let (tx, ty) = (
-                    (x * INV_TEXEL).floor() as i64,
-                    (y * INV_TEXEL).floor() as i64,
-                );
+                let ndotl = ((nx * dir.0 + ny * dir.1 + dir.2) / norm).max(0.0);
+                let s = (ambient + (1.0 - ambient) * ndotl) / flat;
+                let (tx, ty) = texel(x, y, INV_TEXEL);
                 let g = 1.0 + rock.grain as f32 * self.rock_grain.at(tx + offset, ty - offset);
-                albedo[i] = rock.albedo_rgb.map(|c| c as f32 * g);
-                shade[i] = s as f32;
-                shadow[i] = false;
-                glow[i] = 0.0;
-                labels[i] = id + 1;
+                c.albedo[i] = rock.albedo_rgb.map(|c| c as f32 * g);
+                c.shade[i] = s as f32;
+                c.shadow[i] = false;
+                c.glow[i] = 0.0;
+                c.labels[i] = id + 1;
                 pixels += 1;
             });
             if pixels > 0 {
@@ -325,80 +294,231 @@ impl Renderer {
                 });
             }
         }
+        rocks_seen
+    }
+}
 
-        // Exposure and lighting variation of this frame, then the sensor.
-        let gain = 1.0 + l.gain_variation * (2.0 * unit(rng) - 1.0);
-        let psi = unit(rng) * std::f64::consts::TAU;
-        let gradient = l.gradient * unit(rng);
-        let (gx, gy) = (gradient * psi.cos(), gradient * psi.sin());
-        let uv = &config.uv;
-        let noise_std = config.camera.noise_std as f32;
-        let mut data = vec![0u8; n * 3];
-        for v in 0..h {
-            let nv = f64::from(v) / f64::from(h) - 0.5;
-            for u in 0..w {
-                let nu = f64::from(u) / f64::from(w) - 0.5;
-                let r2 = 2.0 * (nu * nu + nv * nv);
-                let illum =
-                    (gain * (1.0 + 2.0 * (gx * nu + gy * nv)) * (1.0 - l.vignetting * r2)) as f32;
-                let i = v as usize * w as usize + u as usize;
-                let a = albedo[i];
-                let s = shade[i];
-                let rgb: [f32; 3] = if view.uv_on {
-                    let amb = uv.ambient as f32;
-                    let mut c = [0f32; 3];
-                    for k in 0..3 {
-                        c[k] = (a[k] * s * amb
-                            + a[k] * uv.lamp_rgb[k] as f32
-                            + glow[i] * uv.glow_rgb[k] as f32)
-                            * illum;
-                    }
-                    c
-                } else {
-                    let dust = 0.04 * glow[i];
-                    a.map(|c| (c * s + dust) * illum)
-                };
-                let bits = rng.next_u64();
-                for (k, value) in rgb.iter().enumerate() {
-                    let b = (bits >> (k * 21)) & 0x1F_FFFF;
-                    // Irwin-Hall of three 7-bit uniforms (mean 190.5, standard deviation 64.0):
-                    // close to Gaussian, and cheap.
-                    let sum = (b & 0x7F) + ((b >> 7) & 0x7F) + ((b >> 14) & 0x7F);
-                    let z = (sum as f32 - 190.5) / 64.0;
-                    let dn = value * 255.0 + z * noise_std;
-                    data[i * 3 + k] = dn.round().clamp(0.0, 255.0) as u8;
-                }
-            }
+const INV_TEXEL: f64 = 1.0 / TEXEL_M;
+const INV_COARSE: f64 = 1.0 / COARSE_TEXEL_M;
+
+/// The texel of a world point on a grid of `inv` texels per metre.
+fn texel(x: f64, y: f64, inv: f64) -> (i64, i64) {
+    ((x * inv).floor() as i64, (y * inv).floor() as i64)
+}
+
+/// The frame's pixels and where they fall in the world.
+struct Pixels {
+    w: u32,
+    h: u32,
+    /// The world point of pixel (0, 0)'s centre, and the steps of one pixel along `u` and `v`.
+    p00: P2,
+    du: P2,
+    dv: P2,
+}
+
+impl Pixels {
+    fn world(&self, u: f64, v: f64) -> P2 {
+        (
+            self.p00.0 + u * self.du.0 + v * self.dv.0,
+            self.p00.1 + u * self.du.1 + v * self.dv.1,
+        )
+    }
+    fn index(&self, u: u32, v: u32) -> usize {
+        v as usize * self.w as usize + u as usize
+    }
+}
+
+/// The sun: its direction, how long a shadow a unit of height casts, the ambient share and the
+/// shade in a shadow.
+struct Light {
+    dir: (f64, f64, f64),
+    elevation_rad: f64,
+    shadow_per_height: f64,
+    ambient: f64,
+    shadow_factor: f64,
+}
+
+impl Light {
+    fn of(l: &crate::config::LightingConfig) -> Self {
+        let (az, el) = (l.azimuth_deg.to_radians(), l.elevation_deg.to_radians());
+        Self {
+            dir: (az.cos() * el.cos(), az.sin() * el.cos(), el.sin()),
+            elevation_rad: el,
+            shadow_per_height: 1.0 / el.tan(),
+            ambient: l.ambient,
+            shadow_factor: l.shadow_factor,
         }
-        let frame = Frame::new(view.stamp_s, w, h, PixelEncoding::Rgb8, data)?;
+    }
+}
+
+/// What the passes paint, per pixel, before the frame is exposed.
+struct Canvas {
+    albedo: Vec<[f32; 3]>,
+    shade: Vec<f32>,
+    glow: Vec<f32>,
+    labels: Vec<u32>,
+    shadow: Vec<bool>,
+    location_pixels: [usize; 3],
+    powder_level: Vec<u8>,
+    powder_quantity: Vec<f32>,
+}
+
+impl Canvas {
+    fn new(n: usize) -> Self {
+        Self {
+            albedo: vec![[0f32; 3]; n],
+            shade: vec![1f32; n],
+            glow: vec![0f32; n],
+            labels: vec![0u32; n],
+            shadow: vec![false; n],
+            location_pixels: [0usize; 3],
+            powder_level: vec![u8::MAX; n],
+            powder_quantity: vec![0f32; n],
+        }
+    }
+
+    /// The frame's ground truth: labels, shadows, the rocks seen, and the location types and
+    /// powder of the bare ground in view.
+    fn truth(self, view: View, w: u32, h: u32, rocks: Vec<VisibleRock>) -> FrameTruth {
         let mut powder_pixels = [0usize; 3];
         let mut quantity_sum = 0.0f64;
-        for i in 0..n {
-            if labels[i] == 0 && powder_level[i] < 3 {
-                powder_pixels[powder_level[i] as usize] += 1;
-                quantity_sum += f64::from(powder_quantity[i]);
+        for i in 0..self.labels.len() {
+            if self.labels[i] == 0 && self.powder_level[i] < 3 {
+                powder_pixels[self.powder_level[i] as usize] += 1;
+                quantity_sum += f64::from(self.powder_quantity[i]);
             }
         }
         let ground_pixels: usize = powder_pixels.iter().sum();
-        let truth = FrameTruth {
+        FrameTruth {
             stamp_s: view.stamp_s,
-            pose,
+            pose: view.pose,
             uv_on: view.uv_on,
             width: w,
             height: h,
-            labels,
-            shadow,
-            rocks: rocks_seen,
-            location_pixels,
+            labels: self.labels,
+            shadow: self.shadow,
+            rocks,
+            location_pixels: self.location_pixels,
             powder_pixels,
             mean_powder_quantity: if ground_pixels > 0 {
                 quantity_sum / ground_pixels as f64
             } else {
                 0.0
             },
-        };
-        Ok((frame, truth))
+        }
     }
+}
+
+/// Obstacles in the footprint's bounds, flat-topped.
+fn paint_obstacles(
+    c: &mut Canvas,
+    px: &Pixels,
+    layout: &Layout,
+    (x0, y0, x1, y1): (f64, f64, f64, f64),
+    to_px: &dyn Fn(&P2) -> P2,
+) {
+    for o in &layout.obstacles {
+        let (ox0, oy0, ox1, oy1) = geom::bounds(&o.outline_m);
+        if ox1 < x0 || ox0 > x1 || oy1 < y0 || oy0 > y1 {
+            continue;
+        }
+        let colour = match o.kind {
+            ObstacleKind::Wall | ObstacleKind::Support => [0.62, 0.61, 0.58],
+            ObstacleKind::LargeRock => [0.36, 0.31, 0.27],
+        };
+        let poly: Vec<P2> = o.outline_m.iter().map(to_px).collect();
+        geom::fill_polygon(&poly, px.w, px.h, |u, v| {
+            let i = px.index(u, v);
+            c.albedo[i] = colour;
+            c.labels[i] = OBSTACLE_LABEL;
+            c.glow[i] = 0.0;
+        });
+    }
+}
+
+/// The shadows the rocks cast on the ground (not on obstacles, not twice).
+fn paint_shadows(
+    c: &mut Canvas,
+    px: &Pixels,
+    layout: &Layout,
+    candidates: &[u32],
+    light: &Light,
+    to_px: &dyn Fn(&P2) -> P2,
+) {
+    let el = light.elevation_rad;
+    for &id in candidates {
+        let Some(rock) = layout.rocks.get(id as usize) else {
+            continue;
+        };
+        let len = rock.height_m * light.shadow_per_height;
+        let (ox, oy) = (-light.dir.0 / el.cos() * len, -light.dir.1 / el.cos() * len);
+        let mut pts = rock.outline_m.clone();
+        pts.extend(rock.outline_m.iter().map(|p| (p.0 + ox, p.1 + oy)));
+        let hull: Vec<P2> = geom::convex_hull(&pts).iter().map(to_px).collect();
+        geom::fill_polygon(&hull, px.w, px.h, |u, v| {
+            let i = px.index(u, v);
+            if c.labels[i] == 0 && !c.shadow[i] {
+                c.shadow[i] = true;
+                c.shade[i] = light.shadow_factor as f32;
+            }
+        });
+    }
+}
+
+/// Exposure and lighting variation of this frame, then the sensor: the frame's RGB bytes.
+fn expose(
+    c: &Canvas,
+    px: &Pixels,
+    config: &SimConfig,
+    uv_on: bool,
+    rng: &mut dyn RngCore,
+) -> Vec<u8> {
+    let (w, h) = (px.w, px.h);
+    let l = &config.lighting;
+    let gain = 1.0 + l.gain_variation * (2.0 * unit(rng) - 1.0);
+    let psi = unit(rng) * std::f64::consts::TAU;
+    let gradient = l.gradient * unit(rng);
+    let (gx, gy) = (gradient * psi.cos(), gradient * psi.sin());
+    let uv = &config.uv;
+    let noise_std = config.camera.noise_std as f32;
+    let mut data = vec![0u8; c.labels.len() * 3];
+    for v in 0..h {
+        let nv = f64::from(v) / f64::from(h) - 0.5;
+        for u in 0..w {
+            let nu = f64::from(u) / f64::from(w) - 0.5;
+            let r2 = 2.0 * (nu * nu + nv * nv);
+            let illum =
+                (gain * (1.0 + 2.0 * (gx * nu + gy * nv)) * (1.0 - l.vignetting * r2)) as f32;
+            let i = px.index(u, v);
+            let a = c.albedo[i];
+            let s = c.shade[i];
+            let rgb: [f32; 3] = if uv_on {
+                let amb = uv.ambient as f32;
+                let mut out = [0f32; 3];
+                for k in 0..3 {
+                    out[k] = (a[k] * s * amb
+                        + a[k] * uv.lamp_rgb[k] as f32
+                        + c.glow[i] * uv.glow_rgb[k] as f32)
+                        * illum;
+                }
+                out
+            } else {
+                let dust = 0.04 * c.glow[i];
+                a.map(|c| (c * s + dust) * illum)
+            };
+            let bits = rng.next_u64();
+            for (k, value) in rgb.iter().enumerate() {
+                let b = (bits >> (k * 21)) & 0x1F_FFFF;
+                // Irwin-Hall of three 7-bit uniforms (mean 190.5, standard deviation 64.0):
+                // close to Gaussian, and cheap.
+                let sum = (b & 0x7F) + ((b >> 7) & 0x7F) + ((b >> 14) & 0x7F);
+                let z = (sum as f32 - 190.5) / 64.0;
+                let dn = value * 255.0 + z * noise_std;
+                data[i * 3 + k] = dn.round().clamp(0.0, 255.0) as u8;
+            }
+        }
+    }
+    data
 }
 
 /// What to render: from where, when, and with which light.
