@@ -307,92 +307,10 @@ impl BayesNet {
                 limit: MAX_TREE_ENTRIES,
             });
         }
-        let mut position = vec![usize::MAX; n];
-        for (k, step) in order.iter().enumerate() {
-            position[step.var] = k;
-        }
-        let mut cliques: Vec<Clique> = Vec::with_capacity(order.len());
-        for step in order {
-            let parent = step
-                .clique
-                .iter()
-                .filter(|&&u| u != step.var)
-                .map(|&u| position[u])
-                .min();
-            let ccards: Vec<usize> = step.clique.iter().map(|&u| cards[u]).collect();
-            // Checked by `elimination_order`.
-            let size: usize = ccards.iter().product();
-            cliques.push(Clique {
-                vars: step.clique,
-                cards: ccards,
-                var: step.var,
-                parent,
-                table: vec![1.0; size],
-            });
-        }
-
-        // Each factor goes to the clique of the first of its variables to be eliminated, which
-        // holds all of them.
-        for f in &factors {
-            let Some(k) = f.vars.iter().map(|&u| position[u]).min() else {
-                continue;
-            };
-            let Some(c) = cliques.get_mut(k) else {
-                continue;
-            };
-            let s = strides(&c.vars, &f.vars, &f.cards);
-            let table = &mut c.table;
-            for_each_pair(&c.cards, &s, |i, j| table[i] *= f.values[j]);
-        }
+        let (mut cliques, position) = cliques_of(order, &cards, n);
+        assign_factors(&mut cliques, &factors, &position);
         drop(factors);
-
-        // Upward: children come before their parents in elimination order.
-        let mut up: Vec<Vec<f64>> = Vec::with_capacity(cliques.len());
-        for k in 0..cliques.len() {
-            let c = &cliques[k];
-            let sep: Vec<usize> = c.vars.iter().copied().filter(|&u| u != c.var).collect();
-            let sep_cards: Vec<usize> = sep.iter().map(|&u| cards[u]).collect();
-            let mut msg = vec![0.0; sep_cards.iter().product()];
-            let s = strides(&c.vars, &sep, &sep_cards);
-            for_each_pair(&c.cards, &s, |i, j| msg[j] += c.table[i]);
-            if normalise(&mut msg) <= 0.0 {
-                return Err(impossible());
-            }
-            if let Some(p) = c.parent {
-                let pc = &mut cliques[p];
-                let s = strides(&pc.vars, &sep, &sep_cards);
-                let table = &mut pc.table;
-                for_each_pair(&pc.cards, &s, |i, j| table[i] *= msg[j]);
-            }
-            up.push(msg);
-        }
-
-        // Downward: parents before children; each clique's table becomes its normalised belief.
-        for k in (0..cliques.len()).rev() {
-            if let Some(p) = cliques[k].parent {
-                let (low, high) = cliques.split_at_mut(p);
-                let (child, parent) = (&mut low[k], &high[0]);
-                let sep: Vec<usize> = child
-                    .vars
-                    .iter()
-                    .copied()
-                    .filter(|&u| u != child.var)
-                    .collect();
-                let sep_cards: Vec<usize> = sep.iter().map(|&u| cards[u]).collect();
-                let mut msg = vec![0.0; up[k].len()];
-                let s = strides(&parent.vars, &sep, &sep_cards);
-                for_each_pair(&parent.cards, &s, |i, j| msg[j] += parent.table[i]);
-                for (m, u) in msg.iter_mut().zip(&up[k]) {
-                    *m = if *u > 0.0 { *m / u } else { 0.0 };
-                }
-                let s = strides(&child.vars, &sep, &sep_cards);
-                let table = &mut child.table;
-                for_each_pair(&child.cards, &s, |i, j| table[i] *= msg[j]);
-            }
-            if normalise(&mut cliques[k].table) <= 0.0 {
-                return Err(impossible());
-            }
-        }
+        calibrate(&mut cliques, &cards).map_err(|()| impossible())?;
 
         // The smallest clique holding each variable.
         let mut home: Vec<Option<usize>> = vec![None; n];
@@ -430,6 +348,105 @@ impl BayesNet {
             })
             .collect()
     }
+}
+
+/// The cliques of an elimination order, each with its parent (the clique of the first of its
+/// other variables to be eliminated) and a table of ones; and each variable's position in the
+/// order.
+fn cliques_of(order: Vec<Step>, cards: &[usize], n: usize) -> (Vec<Clique>, Vec<usize>) {
+    let mut position = vec![usize::MAX; n];
+    for (k, step) in order.iter().enumerate() {
+        position[step.var] = k;
+    }
+    let mut cliques: Vec<Clique> = Vec::with_capacity(order.len());
+    for step in order {
+        let parent = step
+            .clique
+            .iter()
+            .filter(|&&u| u != step.var)
+            .map(|&u| position[u])
+            .min();
+        let ccards: Vec<usize> = step.clique.iter().map(|&u| cards[u]).collect();
+        // Checked by `elimination_order`.
+        let size: usize = ccards.iter().product();
+        cliques.push(Clique {
+            vars: step.clique,
+            cards: ccards,
+            var: step.var,
+            parent,
+            table: vec![1.0; size],
+        });
+    }
+    (cliques, position)
+}
+
+/// Multiplies each factor into the clique of the first of its variables to be eliminated, which
+/// holds all of them.
+fn assign_factors(cliques: &mut [Clique], factors: &[Factor], position: &[usize]) {
+    for f in factors {
+        let Some(k) = f.vars.iter().map(|&u| position[u]).min() else {
+            continue;
+        };
+        let Some(c) = cliques.get_mut(k) else {
+            continue;
+        };
+        let s = strides(&c.vars, &f.vars, &f.cards);
+        let table = &mut c.table;
+        for_each_pair(&c.cards, &s, |i, j| table[i] *= f.values[j]);
+    }
+}
+
+/// Passes messages up the tree and back down; each clique's table becomes its normalised
+/// belief. `Err` when the evidence is impossible (a message or belief sums to zero).
+fn calibrate(cliques: &mut [Clique], cards: &[usize]) -> Result<(), ()> {
+    // Upward: children come before their parents in elimination order.
+    let mut up: Vec<Vec<f64>> = Vec::with_capacity(cliques.len());
+    for k in 0..cliques.len() {
+        let c = &cliques[k];
+        let sep: Vec<usize> = c.vars.iter().copied().filter(|&u| u != c.var).collect();
+        let sep_cards: Vec<usize> = sep.iter().map(|&u| cards[u]).collect();
+        let mut msg = vec![0.0; sep_cards.iter().product()];
+        let s = strides(&c.vars, &sep, &sep_cards);
+        for_each_pair(&c.cards, &s, |i, j| msg[j] += c.table[i]);
+        if normalise(&mut msg) <= 0.0 {
+            return Err(());
+        }
+        if let Some(p) = c.parent {
+            let pc = &mut cliques[p];
+            let s = strides(&pc.vars, &sep, &sep_cards);
+            let table = &mut pc.table;
+            for_each_pair(&pc.cards, &s, |i, j| table[i] *= msg[j]);
+        }
+        up.push(msg);
+    }
+
+    // Downward: parents before children; each clique's table becomes its normalised belief.
+    for k in (0..cliques.len()).rev() {
+        if let Some(p) = cliques[k].parent {
+            let (low, high) = cliques.split_at_mut(p);
+            let (child, parent) = (&mut low[k], &high[0]);
+            let sep: Vec<usize> = child
+                .vars
+                .iter()
+                .copied()
+                .filter(|&u| u != child.var)
+                .collect();
+            let sep_cards: Vec<usize> = sep.iter().map(|&u| cards[u]).collect();
+            let mut msg = vec![0.0; up[k].len()];
+            let s = strides(&parent.vars, &sep, &sep_cards);
+            for_each_pair(&parent.cards, &s, |i, j| msg[j] += parent.table[i]);
+            for (m, u) in msg.iter_mut().zip(&up[k]) {
+                *m = if *u > 0.0 { *m / u } else { 0.0 };
+            }
+            let s = strides(&child.vars, &sep, &sep_cards);
+            let table = &mut child.table;
+            for_each_pair(&child.cards, &s, |i, j| table[i] *= msg[j]);
+        }
+        if normalise(&mut cliques[k].table) <= 0.0 {
+            return Err(());
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
