@@ -235,7 +235,29 @@ impl MissionConfig {
                 reason,
             },
         )?;
-        if let Some(r) = self.camera_model.detected_rocks_per_frame {
+        self.camera_model.validate()?;
+        self.drive.validate().map_err(|e| MissionConfigError {
+            key: "drive".to_string(),
+            reason: e.to_string(),
+        })?;
+        self.perception.validate().map_err(|e| MissionConfigError {
+            key: "perception".to_string(),
+            reason: e.to_string(),
+        })?;
+        Ok(())
+    }
+}
+
+impl CameraModelConfig {
+    /// Checks the camera model's rates and distributions; the key is named below `[mission]`.
+    fn validate(&self) -> Result<(), MissionConfigError> {
+        let bad = |key: &str, reason: String| {
+            Err(MissionConfigError {
+                key: key.to_string(),
+                reason,
+            })
+        };
+        if let Some(r) = self.detected_rocks_per_frame {
             if !(r.is_finite() && (0.0..=1000.0).contains(&r)) {
                 return bad(
                     "camera_model.detected_rocks_per_frame",
@@ -243,7 +265,7 @@ impl MissionConfig {
                 );
             }
         }
-        if let Some(confusion) = &self.camera_model.confusion {
+        if let Some(confusion) = &self.confusion {
             for (f, feature) in confusion.iter().enumerate() {
                 for (t, row) in feature.iter().enumerate() {
                     let sum: f64 = row.iter().sum();
@@ -256,14 +278,14 @@ impl MissionConfig {
                             "camera_model.confusion",
                             format!(
                                 "feature {f}, true level {t}: {row:?} is not a distribution \
-                                 (probabilities in [0, 1] summing to 1 within 0.01)"
+                             (probabilities in [0, 1] summing to 1 within 0.01)"
                             ),
                         );
                     }
                 }
             }
         }
-        if let Some(detection) = &self.camera_model.detection {
+        if let Some(detection) = &self.detection {
             for (f, rates) in detection.iter().enumerate() {
                 if rates
                     .iter()
@@ -276,14 +298,6 @@ impl MissionConfig {
                 }
             }
         }
-        self.drive.validate().map_err(|e| MissionConfigError {
-            key: "drive".to_string(),
-            reason: e.to_string(),
-        })?;
-        self.perception.validate().map_err(|e| MissionConfigError {
-            key: "perception".to_string(),
-            reason: e.to_string(),
-        })?;
         Ok(())
     }
 }

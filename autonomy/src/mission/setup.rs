@@ -253,95 +253,9 @@ impl MissionSetup {
         arena_m: (f64, f64),
         ground: Option<&Frame>,
     ) -> Result<Self, MissionError> {
-        let bad = |key, reason: String| Err(MissionError::Config { key, reason });
-        // The drive's settings (pose_max_age_s, pose_wait_s, ...) fail here, before the rover
-        // moves, rather than at the first drive.
-        if let Err(e) = config.drive.validate() {
-            return bad("drive", e.to_string());
-        }
-        if !(config.cell_size_m.is_finite() && config.cell_size_m > 0.0) {
-            return bad("cell_size_m", "must be positive".into());
-        }
-        let side = (config.cell_size_m / config.rock_cell_m).round();
-        if !(1.0..=64.0).contains(&side) {
-            return bad(
-                "rock_cell_m",
-                format!("gives {side} rock cells per location cell (1 to 64 allowed)"),
-            );
-        }
-        if !(arena_m.0.is_finite() && arena_m.1.is_finite() && arena_m.0 > 0.0 && arena_m.1 > 0.0) {
-            return bad(
-                "arena",
-                format!("{} x {} m is not a positive size", arena_m.0, arena_m.1),
-            );
-        }
-        // The lattice the study builds, checked here so that the error names the mission's keys
-        // rather than the study's.
-        let (gx, gy) = (
-            (arena_m.0 / config.cell_size_m).ceil(),
-            (arena_m.1 / config.cell_size_m).ceil(),
-        );
-        let cells = gx * gy;
-        if gx > 4096.0 || gy > 4096.0 || cells > studies::mars::MAX_LOCATION_CELLS as f64 {
-            return bad(
-                "cell_size_m",
-                format!(
-                    "{} m over the {} x {} m arena makes {gx} x {gy} location cells, more than \
-                     the limit of {} (at most 4096 a side)",
-                    config.cell_size_m,
-                    arena_m.0,
-                    arena_m.1,
-                    studies::mars::MAX_LOCATION_CELLS
-                ),
-            );
-        }
-        if cells * side * side > studies::mars::MAX_ROCK_CELLS as f64 {
-            return bad(
-                "rock_cell_m",
-                format!(
-                    "{} m makes {} rock cells over the arena, more than the limit of {}",
-                    config.rock_cell_m,
-                    cells * side * side,
-                    studies::mars::MAX_ROCK_CELLS
-                ),
-            );
-        }
-        if config.budget == 0 {
-            return bad("budget", "must be positive".into());
-        }
+        let side = check_lattice(&config, arena_m)?;
         let rock = config.rock_cell_m;
-        let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
-        let width_m = f64::from(camera.width) * camera.ground_sampling_m;
-        let reach = (width_m / rock)
-            .max(depth_m / rock)
-            .max((camera.centre_x_m - depth_m / 2.0) / rock);
-        if !(reach.is_finite() && reach <= studies::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
-            return bad(
-                "rock_cell_m",
-                format!(
-                    "the camera's footprint ({width_m} x {depth_m} m, {} m ahead) spans {reach:.0} \
-                     rock cells of {rock} m, more than the limit of {}",
-                    camera.centre_x_m,
-                    studies::mars::MAX_FOOTPRINT_ROCK_CELLS
-                ),
-            );
-        }
-        let footprint_rock_cells =
-            (width_m / rock).round().max(1.0) * (depth_m / rock).round().max(1.0);
-        let rock_density = match config.camera_model.detected_rocks_per_frame {
-            None => config.rock_density,
-            Some(n) if n.is_finite() && n >= 0.0 && n <= footprint_rock_cells => {
-                n / footprint_rock_cells
-            }
-            Some(n) => {
-                return bad(
-                    "camera_model.detected_rocks_per_frame",
-                    format!(
-                        "{n} is not between 0 and the footprint's {footprint_rock_cells} rock cells"
-                    ),
-                )
-            }
-        };
+        let (width_m, depth_m, rock_density) = camera_reach(&config, &camera)?;
         let network = &with_camera_selection(
             with_camera_confusion(network, &config.camera_model)?,
             &config.camera_model,
@@ -442,6 +356,111 @@ impl MissionSetup {
             bit: (by * side + bx) as u16,
         })
     }
+}
+
+/// Checks the drive's settings and the lattice a mission's cells make over an arena of
+/// `arena_m`, before the rover moves; the rock cells per location cell along a side.
+fn check_lattice(config: &MissionConfig, arena_m: (f64, f64)) -> Result<f64, MissionError> {
+    let bad = |key, reason: String| Err(MissionError::Config { key, reason });
+    // The drive's settings (pose_max_age_s, pose_wait_s, ...) fail here, before the rover
+    // moves, rather than at the first drive.
+    if let Err(e) = config.drive.validate() {
+        return bad("drive", e.to_string());
+    }
+    if !(config.cell_size_m.is_finite() && config.cell_size_m > 0.0) {
+        return bad("cell_size_m", "must be positive".into());
+    }
+    let side = (config.cell_size_m / config.rock_cell_m).round();
+    if !(1.0..=64.0).contains(&side) {
+        return bad(
+            "rock_cell_m",
+            format!("gives {side} rock cells per location cell (1 to 64 allowed)"),
+        );
+    }
+    if !(arena_m.0.is_finite() && arena_m.1.is_finite() && arena_m.0 > 0.0 && arena_m.1 > 0.0) {
+        return bad(
+            "arena",
+            format!("{} x {} m is not a positive size", arena_m.0, arena_m.1),
+        );
+    }
+    // The lattice the study builds, checked here so that the error names the mission's keys
+    // rather than the study's.
+    let (gx, gy) = (
+        (arena_m.0 / config.cell_size_m).ceil(),
+        (arena_m.1 / config.cell_size_m).ceil(),
+    );
+    let cells = gx * gy;
+    if gx > 4096.0 || gy > 4096.0 || cells > studies::mars::MAX_LOCATION_CELLS as f64 {
+        return bad(
+            "cell_size_m",
+            format!(
+                "{} m over the {} x {} m arena makes {gx} x {gy} location cells, more than \
+                 the limit of {} (at most 4096 a side)",
+                config.cell_size_m,
+                arena_m.0,
+                arena_m.1,
+                studies::mars::MAX_LOCATION_CELLS
+            ),
+        );
+    }
+    if cells * side * side > studies::mars::MAX_ROCK_CELLS as f64 {
+        return bad(
+            "rock_cell_m",
+            format!(
+                "{} m makes {} rock cells over the arena, more than the limit of {}",
+                config.rock_cell_m,
+                cells * side * side,
+                studies::mars::MAX_ROCK_CELLS
+            ),
+        );
+    }
+    if config.budget == 0 {
+        return bad("budget", "must be positive".into());
+    }
+    Ok(side)
+}
+
+/// The camera's footprint in metres (width, depth) and the density of rocks a frame registers,
+/// checked against the study's limits.
+fn camera_reach(
+    config: &MissionConfig,
+    camera: &CameraModel,
+) -> Result<(f64, f64, f64), MissionError> {
+    let bad = |key, reason: String| Err(MissionError::Config { key, reason });
+    let rock = config.rock_cell_m;
+    let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
+    let width_m = f64::from(camera.width) * camera.ground_sampling_m;
+    let reach = (width_m / rock)
+        .max(depth_m / rock)
+        .max((camera.centre_x_m - depth_m / 2.0) / rock);
+    if !(reach.is_finite() && reach <= studies::mars::MAX_FOOTPRINT_ROCK_CELLS as f64) {
+        return bad(
+            "rock_cell_m",
+            format!(
+                "the camera's footprint ({width_m} x {depth_m} m, {} m ahead) spans {reach:.0} \
+                 rock cells of {rock} m, more than the limit of {}",
+                camera.centre_x_m,
+                studies::mars::MAX_FOOTPRINT_ROCK_CELLS
+            ),
+        );
+    }
+    let footprint_rock_cells =
+        (width_m / rock).round().max(1.0) * (depth_m / rock).round().max(1.0);
+    let rock_density = match config.camera_model.detected_rocks_per_frame {
+        None => config.rock_density,
+        Some(n) if n.is_finite() && n >= 0.0 && n <= footprint_rock_cells => {
+            n / footprint_rock_cells
+        }
+        Some(n) => {
+            return bad(
+                "camera_model.detected_rocks_per_frame",
+                format!(
+                    "{n} is not between 0 and the footprint's {footprint_rock_cells} rock cells"
+                ),
+            )
+        }
+    };
+    Ok((width_m, depth_m, rock_density))
 }
 
 #[cfg(test)]
