@@ -68,30 +68,12 @@ pub fn describe(
 ) -> Result<Descriptors, PerceptionError> {
     let (w, h) = (sp.width, sp.height);
     let k = sp.count;
-    // Pass 1: luma, and the mean luma and centroid of each superpixel.
-    let mut grey = vec![0f32; w * h];
-    let mut first = vec![[0.0f32; 4]; k];
-    for y in 0..h {
-        let row = y * w;
-        let labels = &sp.labels[row..row + w];
-        let px = &bgr[row * 3..(row + w) * 3];
-        let out = &mut grey[row..row + w];
-        let fy = y as f32;
-        for (x, ((&l, p), g)) in labels.iter().zip(px.chunks_exact(3)).zip(out).enumerate() {
-            *g = luma(p);
-            let a = &mut first[l as usize];
-            a[0] += 1.0;
-            a[1] += *g;
-            a[2] += x as f32;
-            a[3] += fy;
-        }
-    }
-    let count: Vec<u32> = first.iter().map(|a| a[0] as u32).collect();
-    let centroid: Vec<(f32, f32)> = first
-        .iter()
-        .map(|a| (a[2] / a[0].max(1.0), a[3] / a[0].max(1.0)))
-        .collect();
-    let mean_grey: Vec<f32> = first.iter().map(|a| a[1] / a[0].max(1.0)).collect();
+    let Pass1 {
+        grey,
+        count,
+        centroid,
+        mean_grey,
+    } = first_pass(bgr, sp);
     let gain = superpixel_gain(&mean_grey, &centroid, w, h, config, downscale);
 
     // The normalised intensity, and its 8-bit copy for Canny (bare ground at 128; float to
@@ -174,12 +156,7 @@ pub fn describe(
             touch(&mut half, p, q, len);
         }
     }
-    let mut adjacency: Vec<Vec<(u32, u32)>> = half.clone();
-    for (a, list) in half.iter().enumerate() {
-        for &(b, len) in list {
-            adjacency[b as usize].push((a as u32, len));
-        }
-    }
+    let adjacency = symmetric(half);
     // White sensor noise of standard deviation s adds 0.96 s^2 (the variance gain of x minus its
     // 5x5 mean) to the fine-grain variance, times the gain squared in normalised units.
     let noise2 = (0.96 * config.sensor_noise_std * config.sensor_noise_std) as f32;
@@ -191,6 +168,62 @@ pub fn describe(
         adjacency,
         gain,
     })
+}
+
+/// What the first pass over a working image finds: its luma, and per superpixel the pixel
+/// count, the centroid and the mean luma.
+struct Pass1 {
+    grey: Vec<f32>,
+    count: Vec<u32>,
+    centroid: Vec<(f32, f32)>,
+    mean_grey: Vec<f32>,
+}
+
+/// Pass 1: luma, and the mean luma and centroid of each superpixel.
+fn first_pass(bgr: &[u8], sp: &Superpixels) -> Pass1 {
+    let (w, h) = (sp.width, sp.height);
+    let k = sp.count;
+    let mut grey = vec![0f32; w * h];
+    let mut first = vec![[0.0f32; 4]; k];
+    for y in 0..h {
+        let row = y * w;
+        let labels = &sp.labels[row..row + w];
+        let px = &bgr[row * 3..(row + w) * 3];
+        let out = &mut grey[row..row + w];
+        let fy = y as f32;
+        for (x, ((&l, p), g)) in labels.iter().zip(px.chunks_exact(3)).zip(out).enumerate() {
+            *g = luma(p);
+            let a = &mut first[l as usize];
+            a[0] += 1.0;
+            a[1] += *g;
+            a[2] += x as f32;
+            a[3] += fy;
+        }
+    }
+    let count: Vec<u32> = first.iter().map(|a| a[0] as u32).collect();
+    let centroid: Vec<(f32, f32)> = first
+        .iter()
+        .map(|a| (a[2] / a[0].max(1.0), a[3] / a[0].max(1.0)))
+        .collect();
+    let mean_grey: Vec<f32> = first.iter().map(|a| a[1] / a[0].max(1.0)).collect();
+    Pass1 {
+        grey,
+        count,
+        centroid,
+        mean_grey,
+    }
+}
+
+/// The adjacency lists of both ends of every pair, from the pairs counted under their lower
+/// label.
+fn symmetric(half: Vec<Vec<(u32, u32)>>) -> Vec<Vec<(u32, u32)>> {
+    let mut adjacency: Vec<Vec<(u32, u32)>> = half.clone();
+    for (a, list) in half.iter().enumerate() {
+        for &(b, len) in list {
+            adjacency[b as usize].push((a as u32, len));
+        }
+    }
+    adjacency
 }
 
 /// The relative-intensity histogram spans `[HIST_LOW, HIST_LOW + HIST_WIDTH)` of the mean.
