@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context as _};
-use autonomy::mission::{MissionConfig, MissionSetup};
+use autonomy::mission::{MissionConfig, MissionLog, MissionSetup};
 use clap::Args;
 use hal::ros2::msgs::{Header, MapMetaData, OccupancyGrid, Pose, Time};
 use hal::ros2::{Ros2Config, Ros2Device, Ros2Rover};
@@ -16,11 +16,12 @@ use marslab::LabMission;
 use planning::derive_seed;
 use serde::{Deserialize, Serialize};
 use simrover::SimConfig;
-use studies::mars::{MarsBelief, MarsPolicy, Sensor};
+use studies::mars::{MarsBelief, MarsPolicy, PolicyKind};
 
 use super::mission::{
     belief_snapshot, end_text, hardware_failure, parse_policy, picture_title, prepare, recognition,
-    run_recorded, step_json, with_threads, write_pictures, MissionFile, PictureParts,
+    run_recorded, sensor_counts, step_json, with_threads, write_pictures, MissionFile,
+    PictureParts, RecordingOutcome,
 };
 use super::values::{count, domain_id, rate_hz, seconds};
 use super::{parse_settings, write_settings, Failure, InputError as _, RuntimeError as _};
@@ -186,20 +187,7 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         ));
         let stamp = Time::from_seconds(rover.now_s());
         for (k, layer) in layers.iter().enumerate() {
-            let grid = OccupancyGrid {
-                header: Header {
-                    stamp,
-                    frame_id: "map".into(),
-                },
-                info: MapMetaData {
-                    map_load_time: stamp,
-                    resolution: cell as f32,
-                    width: g,
-                    height: rows,
-                    origin: Pose::default(),
-                },
-                data: layer.clone(),
-            };
+            let grid = belief_grid(layer, stamp, cell, (g, rows));
             if let Err(e) = rover.publish_belief(&format!("location_type_{k}"), grid) {
                 tracing::warn!("belief map not published: {e}");
             }
@@ -216,35 +204,13 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
     )
     .runtime()?;
     let wall_s = wall.elapsed().as_secs_f64();
-    let cameras = log
-        .steps
-        .iter()
-        .filter(|s| s.action.sensor == Sensor::Camera)
-        .count();
-    let doc = serde_json::json!({
-        "policy": policy.name(),
-        "seed": args.seed,
-        "domain_id": file.ros2.domain_id,
-        "budget": setup.config.budget,
-        "spent": log.spent,
-        "end": end_text(&log.end),
-        "actions": log.steps.len(),
-        "camera_actions": cameras,
-        "uv_actions": log.steps.len() - cameras,
-        "rocks_registered": log.rocks_known,
-        "rock_positions_m": log.rock_positions.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>(),
-        "info_gain_nats": log.info_gain(),
-        "recognition": recognition(&log, &truth),
-        "rejected_messages": rover.rejected(),
-        "rejected_images": rover.rejected_images(),
-        "rejected_poses": rover.rejected_poses(),
-        "wall_s": wall_s,
-        "recording": recording.as_ref().map(|r| match r {
-            Ok(s) => serde_json::json!({"messages": s.messages}),
-            Err(e) => serde_json::json!({"error": e}),
-        }),
-        "steps": log.steps.iter().map(step_json).collect::<Vec<_>>(),
-    });
+    let run = RoverRun {
+        policy,
+        seed: args.seed,
+        domain_id: file.ros2.domain_id,
+        wall_s,
+    };
+    let doc = rover_summary(&run, &setup, &log, &truth, &rover, &recording);
     drop(rover);
     let path = args.out.join("summary.json");
     std::fs::write(&path, serde_json::to_string_pretty(&doc).runtime()?)
@@ -277,20 +243,36 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         picture_title(policy, args.seed, &log, &truth),
     )
     .runtime()?;
+    print_rover_result(args, &run, &setup, &log, &truth).runtime()?;
+    if let Some(Err(e)) = recording {
+        return Err(anyhow!("the mission ran, but its recording failed: {e}")).runtime();
+    }
+    hardware_failure(&log.end, &args.out)
+}
+
+/// The rover mission's two lines on standard output.
+fn print_rover_result(
+    args: &RoverArgs,
+    run: &RoverRun,
+    setup: &MissionSetup,
+    log: &MissionLog,
+    truth: &[Option<usize>],
+) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
-        "rover mission over ROS 2 (domain {}): {} planner, {} actions ({cameras} camera), {} of {} spent, {:.2} nats, recognition {:.4}, {:.1} s",
-        file.ros2.domain_id,
-        policy.name(),
+        "rover mission over ROS 2 (domain {}): {} planner, {} actions ({} camera), {} of {} spent, {:.2} nats, recognition {:.4}, {:.1} s",
+        run.domain_id,
+        run.policy.name(),
         log.steps.len(),
+        sensor_counts(log).0,
         log.spent,
         setup.config.budget,
         log.info_gain(),
-        recognition(&log, &truth),
-        wall_s
+        recognition(log, truth),
+        run.wall_s
     )
-    .runtime()?;
+    ?;
     writeln!(
         out,
         "ended: {}; results in {} (summary.json, config.toml, report.png, timeline.png, timeline.gif{})",
@@ -298,11 +280,70 @@ pub fn rover(args: &RoverArgs) -> Result<(), Failure> {
         args.out.display(),
         if args.no_record { "" } else { ", mission.mcap" }
     )
-    .runtime()?;
-    if let Some(Err(e)) = recording {
-        return Err(anyhow!("the mission ran, but its recording failed: {e}")).runtime();
+    ?;
+    Ok(())
+}
+
+/// A belief layer as a ROS `OccupancyGrid` on the lattice (`size`: cells along x and y).
+fn belief_grid(layer: &[i8], stamp: Time, cell_m: f64, size: (u32, u32)) -> OccupancyGrid {
+    OccupancyGrid {
+        header: Header {
+            stamp,
+            frame_id: "map".into(),
+        },
+        info: MapMetaData {
+            map_load_time: stamp,
+            resolution: cell_m as f32,
+            width: size.0,
+            height: size.1,
+            origin: Pose::default(),
+        },
+        data: layer.to_vec(),
     }
-    hardware_failure(&log.end, &args.out)
+}
+
+/// What `summary.json` says of a rover run besides its log.
+struct RoverRun {
+    policy: PolicyKind,
+    seed: u64,
+    domain_id: u16,
+    wall_s: f64,
+}
+
+/// `summary.json` of a rover mission.
+fn rover_summary(
+    run: &RoverRun,
+    setup: &MissionSetup,
+    log: &MissionLog,
+    truth: &[Option<usize>],
+    rover: &Ros2Rover,
+    recording: &RecordingOutcome,
+) -> serde_json::Value {
+    let (cameras, uvs) = sensor_counts(log);
+    serde_json::json!({
+        "policy": run.policy.name(),
+        "seed": run.seed,
+        "domain_id": run.domain_id,
+        "budget": setup.config.budget,
+        "spent": log.spent,
+        "end": end_text(&log.end),
+        "actions": log.steps.len(),
+        "camera_actions": cameras,
+        "uv_actions": uvs,
+        "rocks_registered": log.rocks_known,
+        "rock_positions_m": log.rock_positions.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>(),
+        "info_gain_nats": log.info_gain(),
+        "recognition": recognition(log, truth),
+        "rejected_messages": rover.rejected(),
+        "rejected_images": rover.rejected_images(),
+        "rejected_poses": rover.rejected_poses(),
+        "wall_s": run.wall_s,
+        "recording": recording.as_ref().map(|r| match r {
+            Ok(s) => serde_json::json!({"messages": s.messages}),
+            Err(e) => serde_json::json!({"error": e}),
+        }),
+        "steps": log.steps.iter().map(step_json).collect::<Vec<_>>(),
+    })
 }
 
 /// `continuum sim-bridge`.
