@@ -10,11 +10,12 @@ use autonomy::mission::{MissionSetup, MissionSite};
 use clap::{Args, Subcommand};
 use datasets::msgs::RosMsg;
 use datasets::{
-    evaluate, export, read_log, CameraSettings, DatasetError, LogContents, LogInfo, Replay, Topics,
+    evaluate, export, read_log, CameraSettings, DatasetError, EvalReport, LogContents, LogInfo,
+    Replay, Topics,
 };
 use knowledge::mars_network;
 use simrover::LocationType;
-use studies::mars::{Sensor, LOCATION_TYPES};
+use studies::mars::{MarsBelief, Sensor, LOCATION_TYPES};
 
 use super::mission::{cell_beliefs, load, sensor_footprints};
 use super::{Failure, InputError as _, RuntimeError as _};
@@ -373,20 +374,9 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
     let recognition = truth
         .as_ref()
         .map(|truth| report.belief.recognition_of(truth.iter().copied()));
-    let accuracy = truth.as_ref().map(|truth| {
-        let (mut right, mut n) = (0usize, 0usize);
-        for (i, t) in truth.iter().enumerate() {
-            if let Some(t) = *t {
-                let p = report.belief.probabilities(i);
-                let best = (0..p.len())
-                    .max_by(|&a, &b| p[a].total_cmp(&p[b]))
-                    .unwrap_or(0);
-                right += usize::from(best == t);
-                n += 1;
-            }
-        }
-        right as f64 / n.max(1) as f64
-    });
+    let accuracy = truth
+        .as_ref()
+        .map(|truth| map_accuracy(&report.belief, truth));
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))
         .runtime()?;
@@ -454,6 +444,40 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         ),
     };
     mission_map_png(&args.out.join("report.png"), &picture).runtime()?;
+    print_eval(args, &report, &camera, &replay, recognition.zip(accuracy)).runtime()?;
+    partial(&args.file, &contents)
+}
+
+/// The share of the cells with a recorded type whose most likely type is the true one.
+fn map_accuracy(belief: &MarsBelief, truth: &[Option<usize>]) -> f64 {
+    let (mut right, mut n) = (0usize, 0usize);
+    for (i, t) in truth.iter().enumerate() {
+        if let Some(t) = *t {
+            let p = belief.probabilities(i);
+            let best = (0..p.len())
+                .max_by(|&a, &b| p[a].total_cmp(&p[b]))
+                .unwrap_or(0);
+            right += usize::from(best == t);
+            n += 1;
+        }
+    }
+    right as f64 / n.max(1) as f64
+}
+
+/// What `dataset eval` prints: the frames, the camera, what was learned and, with recorded
+/// ground truth, the recognition score and map accuracy (`scores`).
+fn print_eval(
+    args: &EvalArgs,
+    report: &EvalReport,
+    camera: &hal::CameraModel,
+    replay: &Replay,
+    scores: Option<(f64, f64)>,
+) -> anyhow::Result<()> {
+    let cameras = report
+        .steps
+        .iter()
+        .filter(|s| s.sensor == Sensor::Camera)
+        .count();
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -464,8 +488,7 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         report.steps.len() - cameras,
         report.frames_used(),
         report.rocks_registered
-    )
-    .runtime()?;
+    )?;
     let origin = replay.camera_origin();
     writeln!(
         out,
@@ -477,32 +500,28 @@ fn eval(args: &EvalArgs) -> Result<(), Failure> {
         camera.centre_x_m,
         camera.centre_y_m,
         origin.centre.name()
-    )
-    .runtime()?;
+    )?;
     writeln!(
         out,
         "learned: {:.2} nats of information",
         report.info_gain()
-    )
-    .runtime()?;
-    match (recognition, accuracy) {
-        (Some(r), Some(a)) => writeln!(
+    )?;
+    match scores {
+        Some((r, a)) => writeln!(
             out,
             "against the recorded ground truth: recognition score {r:.4}, most likely type right in {:.1}% of cells",
             100.0 * a
         )
-        .runtime()?,
-        _ => writeln!(out, "no ground truth in the log: no metrics").runtime()?,
+        ?,
+        _ => writeln!(out, "no ground truth in the log: no metrics")?,
     }
     for p in replay.problems() {
-        writeln!(out, "skipped: {p}").runtime()?;
+        writeln!(out, "skipped: {p}")?;
     }
     writeln!(
         out,
         "results in {} (eval.json, report.png)",
         args.out.display()
-    )
-    .runtime()?;
-    drop(out);
-    partial(&args.file, &contents)
+    )?;
+    Ok(())
 }
