@@ -160,9 +160,9 @@ fn undirected_components(net: &BayesNet) -> usize {
     components
 }
 
-fn query(args: &QueryArgs) -> Result<(), Failure> {
-    let net = load(&args.file)?;
-    let source = args.file.display().to_string();
+/// The evidence of `--evidence` and `--soft`: each variable observed or given a likelihood once
+/// (the same observation twice counts once).
+fn query_evidence(args: &QueryArgs, net: &BayesNet, source: &str) -> Result<Evidence, Failure> {
     let mut evidence = Evidence::new();
     // Each variable's evidence as given: (variable, `Some(state)` for an observation, `None`
     // for a likelihood).
@@ -182,7 +182,7 @@ fn query(args: &QueryArgs) -> Result<(), Failure> {
         }
         given.push((var.to_string(), Some(state.to_string())));
         evidence
-            .observe(&net, var, state)
+            .observe(net, var, state)
             .with_context(|| format!("--evidence {e} for {source}"))
             .input()?;
     }
@@ -205,10 +205,17 @@ fn query(args: &QueryArgs) -> Result<(), Failure> {
             .collect::<Result<_, _>>()
             .input()?;
         evidence
-            .likelihood(&net, var, &values)
+            .likelihood(net, var, &values)
             .with_context(|| format!("--soft {s} for {source}"))
             .input()?;
     }
+    Ok(evidence)
+}
+
+fn query(args: &QueryArgs) -> Result<(), Failure> {
+    let net = load(&args.file)?;
+    let source = args.file.display().to_string();
+    let evidence = query_evidence(args, &net, &source)?;
     let targets: Vec<VarId> = if args.target.is_empty() {
         net.ids().collect()
     } else {
