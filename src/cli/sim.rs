@@ -247,38 +247,7 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
             .runtime();
         }
         let name = format!("sim{written:03}");
-        // Frame labels are rock id + 1; the mask numbers the frame's rocks 1, 2, ...
-        let label_of: std::collections::HashMap<u32, u8> = truth
-            .rocks
-            .iter()
-            .enumerate()
-            .map(|(k, r)| (r.id.0 + 1, k as u8 + 1))
-            .collect();
-        let mask = image::GrayImage::from_fn(truth.width, truth.height, |u, v| {
-            let l = truth.labels[(v * truth.width + u) as usize];
-            image::Luma([label_of.get(&l).copied().unwrap_or(0)])
-        });
-        // True features and centre of every rock in the frame; `perceive eval` measures a rock
-        // the border cuts on its mask, and counts which rocks centred in the frame a mission
-        // would register.
-        let camera = lab.config().camera.model;
-        let rocks: Vec<serde_json::Value> = truth
-            .rocks
-            .iter()
-            .enumerate()
-            .filter_map(|(k, seen)| lab.rock(seen.id).map(|rock| (k, seen, rock)))
-            .map(|(k, seen, rock)| {
-                let (u, v) = camera.world_to_pixel(truth.pose, rock.centre_m.0, rock.centre_m.1);
-                serde_json::json!({
-                    "label": k + 1,
-                    "circularity": rock.features.circularity,
-                    "area_m2": rock.features.area_m2,
-                    "colour": rock.features.colour,
-                    "whole": seen.whole,
-                    "centre_px": [u, v],
-                })
-            })
-            .collect();
+        let (mask, rocks) = labelled_frame(&lab, &truth);
         rocks_total += truth.rocks.len();
         whole_total += truth.rocks.iter().filter(|seen| seen.whole).count();
         let write = || -> anyhow::Result<()> {
@@ -312,6 +281,47 @@ fn labelled_set(args: &LabelledSetArgs) -> Result<(), Failure> {
     )
     .runtime()?;
     Ok(())
+}
+
+/// A frame's rock mask (the frame's rocks numbered 1, 2, ... in the order of its truth) and the
+/// true features and centre of each of them.
+fn labelled_frame(
+    lab: &MarsLab,
+    truth: &simrover::FrameTruth,
+) -> (image::GrayImage, Vec<serde_json::Value>) {
+    // Frame labels are rock id + 1; the mask numbers the frame's rocks 1, 2, ...
+    let label_of: std::collections::HashMap<u32, u8> = truth
+        .rocks
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (r.id.0 + 1, k as u8 + 1))
+        .collect();
+    let mask = image::GrayImage::from_fn(truth.width, truth.height, |u, v| {
+        let l = truth.labels[(v * truth.width + u) as usize];
+        image::Luma([label_of.get(&l).copied().unwrap_or(0)])
+    });
+    // True features and centre of every rock in the frame; `perceive eval` measures a rock
+    // the border cuts on its mask, and counts which rocks centred in the frame a mission
+    // would register.
+    let camera = lab.config().camera.model;
+    let rocks: Vec<serde_json::Value> = truth
+        .rocks
+        .iter()
+        .enumerate()
+        .filter_map(|(k, seen)| lab.rock(seen.id).map(|rock| (k, seen, rock)))
+        .map(|(k, seen, rock)| {
+            let (u, v) = camera.world_to_pixel(truth.pose, rock.centre_m.0, rock.centre_m.1);
+            serde_json::json!({
+                "label": k + 1,
+                "circularity": rock.features.circularity,
+                "area_m2": rock.features.area_m2,
+                "colour": rock.features.colour,
+                "whole": seen.whole,
+                "centre_px": [u, v],
+            })
+        })
+        .collect();
+    (mask, rocks)
 }
 
 fn truth_document(lab: &MarsLab, truth: &simrover::FrameTruth) -> serde_json::Value {
