@@ -124,6 +124,45 @@ impl Outcome {
     }
 }
 
+/// The fields of `summary.json` that every mission writes of its log, in this order: the
+/// budget, what was spent, how it ended, the actions by sensor, the rocks registered and the
+/// information gained.
+pub(super) fn log_fields(
+    log: &MissionLog,
+    budget: u32,
+) -> serde_json::Map<String, serde_json::Value> {
+    let (cameras, uvs) = sensor_counts(log);
+    let positions: Vec<[f64; 2]> = log.rock_positions.iter().map(|&(x, y)| [x, y]).collect();
+    let mut m = serde_json::Map::new();
+    m.insert("budget".into(), budget.into());
+    m.insert("spent".into(), log.spent.into());
+    m.insert("end".into(), end_text(&log.end).into());
+    m.insert("actions".into(), log.steps.len().into());
+    m.insert("camera_actions".into(), cameras.into());
+    m.insert("uv_actions".into(), uvs.into());
+    m.insert("rocks_registered".into(), log.rocks_known.into());
+    m.insert("rock_positions_m".into(), serde_json::json!(positions));
+    m.insert("info_gain_nats".into(), log.info_gain().into());
+    m
+}
+
+/// A summary document: the fields of `head`, then the log's, then those of `tail` (`head` and
+/// `tail` are JSON objects).
+pub(super) fn summary_doc(
+    head: serde_json::Value,
+    log: serde_json::Map<String, serde_json::Value>,
+    tail: serde_json::Value,
+) -> serde_json::Value {
+    let object = |v: serde_json::Value| match v {
+        serde_json::Value::Object(m) => m,
+        _ => serde_json::Map::new(),
+    };
+    let mut doc = object(head);
+    doc.extend(log);
+    doc.extend(object(tail));
+    serde_json::Value::Object(doc)
+}
+
 /// Actions of a mission with the camera and with the UV lamp.
 pub(super) fn sensor_counts(log: &MissionLog) -> (usize, usize) {
     let cameras = log
@@ -484,19 +523,12 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
     let log = &outcome.log;
     let (cameras, uvs) = sensor_counts(log);
     let t = log.timings;
-    let doc = serde_json::json!({
+    let head = serde_json::json!({
         "policy": policy.name(),
         "seed": args.seed,
         "trial": args.trial,
-        "budget": file.mission.budget,
-        "spent": log.spent,
-        "end": end_text(&log.end),
-        "actions": log.steps.len(),
-        "camera_actions": cameras,
-        "uv_actions": uvs,
-        "rocks_registered": log.rocks_known,
-        "rock_positions_m": log.rock_positions.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>(),
-        "info_gain_nats": log.info_gain(),
+    });
+    let tail = serde_json::json!({
         "recognition": outcome.recognition,
         "recognition_uniform": UNIFORM_RECOGNITION,
         "recognition_above_uniform": outcome.recognition - UNIFORM_RECOGNITION,
@@ -518,6 +550,7 @@ pub fn mission(args: &MissionArgs) -> Result<(), Failure> {
         },
         "steps": log.steps.iter().map(step_json).collect::<Vec<_>>(),
     });
+    let doc = summary_doc(head, log_fields(log, file.mission.budget), tail);
     let summary_path = args.out.join("summary.json");
     std::fs::write(&summary_path, serde_json::to_string_pretty(&doc).runtime()?)
         .with_context(|| format!("writing {}", summary_path.display()))

@@ -19,9 +19,9 @@ use simrover::SimConfig;
 use studies::mars::{MarsBelief, MarsPolicy, PolicyKind};
 
 use super::mission::{
-    belief_snapshot, end_text, hardware_failure, parse_policy, picture_title, prepare, recognition,
-    run_recorded, sensor_counts, step_json, with_threads, write_pictures, MissionFile,
-    PictureParts, RecordingOutcome,
+    belief_snapshot, end_text, hardware_failure, log_fields, parse_policy, picture_title, prepare,
+    recognition, run_recorded, sensor_counts, step_json, summary_doc, with_threads, write_pictures,
+    MissionFile, PictureParts, RecordingOutcome,
 };
 use super::values::{count, domain_id, rate_hz, seconds};
 use super::{parse_settings, write_settings, Failure, InputError as _, RuntimeError as _};
@@ -319,20 +319,12 @@ fn rover_summary(
     rover: &Ros2Rover,
     recording: &RecordingOutcome,
 ) -> serde_json::Value {
-    let (cameras, uvs) = sensor_counts(log);
-    serde_json::json!({
+    let head = serde_json::json!({
         "policy": run.policy.name(),
         "seed": run.seed,
         "domain_id": run.domain_id,
-        "budget": setup.config.budget,
-        "spent": log.spent,
-        "end": end_text(&log.end),
-        "actions": log.steps.len(),
-        "camera_actions": cameras,
-        "uv_actions": uvs,
-        "rocks_registered": log.rocks_known,
-        "rock_positions_m": log.rock_positions.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>(),
-        "info_gain_nats": log.info_gain(),
+    });
+    let tail = serde_json::json!({
         "recognition": recognition(log, truth),
         "rejected_messages": rover.rejected(),
         "rejected_images": rover.rejected_images(),
@@ -343,7 +335,8 @@ fn rover_summary(
             Err(e) => serde_json::json!({"error": e}),
         }),
         "steps": log.steps.iter().map(step_json).collect::<Vec<_>>(),
-    })
+    });
+    summary_doc(head, log_fields(log, setup.config.budget), tail)
 }
 
 /// `continuum sim-bridge`.
