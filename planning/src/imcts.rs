@@ -467,9 +467,7 @@ impl Search<'_> {
             nodes: tree.len(),
         })
     }
-}
 
-impl Search<'_> {
     /// The rollout after the tree: the best estimated gain per unit cost, until the budget or
     /// the horizon ends. Adds the estimates it takes to `total`, one by one.
     fn rollout<D: GainModel>(

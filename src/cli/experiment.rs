@@ -480,14 +480,20 @@ fn write_paths(out: &Path, budget: u32, picture: &PathsPicture) -> anyhow::Resul
     Ok(())
 }
 
-/// `name (sand), name (grey), name (blue)`: the classes with the colours of `paths.png`.
-fn class_legend(names: &[String; 3]) -> String {
-    names
+/// `name (sand), name (grey), name (blue)`: the first three states of the network's variable
+/// `var` with the colours of `paths.png`.
+fn class_legend(net: &BayesNet, var: &str) -> anyhow::Result<String> {
+    let v = net
+        .var(var)
+        .with_context(|| format!("the network `{}` has no variable `{var}`", net.name()))?;
+    Ok(net
+        .variable(v)
+        .states
         .iter()
         .zip(CLASS_COLOUR_NAMES)
         .map(|(n, c)| format!("{n} ({c})"))
         .collect::<Vec<_>>()
-        .join(", ")
+        .join(", "))
 }
 
 /// Replays map 0 at the largest budget for every planner of the plan and writes `paths.png`.
@@ -506,11 +512,11 @@ fn mars_paths(
         Err(never) => match never {},
     };
     let (w, h) = (map.world.grid(), map.world.rows());
+    let cell = |p: &studies::mars::GridPose| p.y as usize * w + p.x as usize;
     let mut panels = Vec::new();
     for key in map_zero_trials(plan, budget) {
         let policy = key.policy;
         let mission = study.mission(&map, &key);
-        let cell = |p: &studies::mars::GridPose| p.y as usize * w + p.x as usize;
         let readings = mission
             .path
             .iter()
@@ -530,11 +536,6 @@ fn mars_paths(
             seen: (0..w * h).map(|c| mission.belief.camera_saw(c)).collect(),
         });
     }
-    let names: Vec<String> = net
-        .var("L")
-        .map(|l| net.variable(l).states.clone())
-        .unwrap_or_default();
-    let names: [String; 3] = [0, 1, 2].map(|i| names.get(i).cloned().unwrap_or_default());
     let blocked = map.walls.as_ref().map_or_else(Vec::new, |walls| {
         (0..w * h)
             .map(|c| !walls.free((c % w) as i32, (c / w) as i32))
@@ -554,7 +555,7 @@ fn mars_paths(
             "true location type: {}, faded where the camera saw nothing; dark: ridges; black: \
              path from the start (black dot) to the end (white dot); red: UV readings, larger \
              where a cell was read again",
-            class_legend(&names)
+            class_legend(net, "L")?
         ),
         panels,
     };
@@ -589,14 +590,6 @@ fn mvp_paths(
             seen: Vec::new(),
         });
     }
-    let names = |v| {
-        let n = setting.net.variable(v).states.clone();
-        [0, 1, 2].map(|i| n.get(i).cloned().unwrap_or_default())
-    };
-    let t = setting
-        .net
-        .var("T")
-        .context("the MVP network has no variable `T`")?;
     let g = setting.config.grid_cells;
     let picture = PathsPicture {
         width: g,
@@ -610,7 +603,7 @@ fn mvp_paths(
         legend: format!(
             "true terrain: {}; black: path from the start (black dot) to the goal (white dot); \
              red: spectrometer readings, larger where a cell was read again",
-            class_legend(&names(t))
+            class_legend(&setting.net, "T")?
         ),
         panels,
     };

@@ -428,8 +428,7 @@ fn camera_reach(
 ) -> Result<(f64, f64, f64), MissionError> {
     let bad = |key, reason: String| Err(MissionError::Config { key, reason });
     let rock = config.rock_cell_m;
-    let depth_m = f64::from(camera.height) * camera.ground_sampling_m;
-    let width_m = f64::from(camera.width) * camera.ground_sampling_m;
+    let (depth_m, width_m) = camera.footprint_m();
     let reach = (width_m / rock)
         .max(depth_m / rock)
         .max((camera.centre_x_m - depth_m / 2.0) / rock);
